@@ -1,0 +1,103 @@
+//! The command line: every flag, its default and its help text.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Learn and test fault-tolerant navigation behaviours for small robots.
+///
+/// ftnav simulates a differential-drive robot with three ultrasonic sensors in random
+/// perfect mazes, trains neural-network controllers with CMA-ES, and measures how they
+/// behave when sensors die.
+#[derive(Debug, Parser)]
+#[command(name = "ftnav", version, about, long_about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Measure the simulator's speed (episodes per second, physics steps per second).
+    Bench(BenchArgs),
+    /// Evaluate policies with the paper's protocol under fault scenarios.
+    ///
+    /// Runs N episodes from random start poses in one fixed test maze (and optionally in
+    /// held-out mazes) for every (policy, fault scenario), in parallel; the results are
+    /// bit-identical for any thread count. Writes DIR/results.json, DIR/episodes.csv and
+    /// DIR/trajectories.json.
+    Eval(EvalArgs),
+}
+
+/// Options of `ftnav bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print the measurements as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Episodes per measurement (full-length 60-step episodes).
+    #[arg(long, default_value_t = 4000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub episodes: u64,
+    /// Worker threads for the all-threads measurement (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Master seed of the benchmark episodes.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulator configuration file (TOML); default: the paper's setting.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+/// Default seed of the fixed test maze.
+pub const DEFAULT_TEST_MAZE_SEED: u64 = 2019;
+/// Default master seed of evaluation episodes.
+pub const DEFAULT_EVAL_SEED: u64 = 1;
+
+/// Options of `ftnav eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Policies to evaluate, comma-separated: braitenberg.
+    #[arg(long, default_value = "braitenberg", value_name = "LIST")]
+    pub policy: String,
+    /// Fault scenarios, comma-separated, or `all` for the paper's seven masks (none, front,
+    /// left, right, front+left, front+right, sides). Typed faults: dead:front@30,
+    /// stuck:left=0.5, noise:front=0.2, dropout:right=0.3, bias:front=-0.25, motor:left=0.5.
+    #[arg(long, default_value = "all", value_name = "LIST")]
+    pub faults: String,
+    /// Episodes per scenario and maze.
+    #[arg(long, default_value_t = 100, value_name = "N", allow_negative_numbers = true,
+          value_parser = parse_positive_u32)]
+    pub episodes: u32,
+    /// Seed of the fixed test maze.
+    #[arg(long, default_value_t = DEFAULT_TEST_MAZE_SEED, value_name = "S")]
+    pub maze_seed: u64,
+    /// Further held-out mazes (seeds maze-seed + 1 … maze-seed + K), reported separately.
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub held_out: u32,
+    /// Master seed of start poses and noise.
+    #[arg(long, default_value_t = DEFAULT_EVAL_SEED, value_name = "S")]
+    pub seed: u64,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Simulator configuration file (TOML); default: the paper's setting.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Parses a positive integer, with an error that says what is allowed.
+pub fn parse_positive_u32(s: &str) -> Result<u32, String> {
+    match s.parse::<i64>() {
+        Ok(v) if v >= 1 && v <= i64::from(u32::MAX) => Ok(v as u32),
+        Ok(v) => Err(format!("must be a positive integer (at least 1), got {v}")),
+        Err(_) => Err(format!("must be a positive integer, got `{s}`")),
+    }
+}

@@ -1,0 +1,208 @@
+//! `ftnav eval`: the paper's evaluation protocol.
+
+use super::policies::resolve_policies;
+use super::{load_sim_config, prepare_out_dir, thread_pool};
+use crate::cli::EvalArgs;
+use crate::error::{input, CliError, CliResult};
+use crate::output::{write_atomic, write_json};
+use crate::progress;
+use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
+use ftnav_learn::policy::Policy;
+use ftnav_report::results::{
+    episodes_csv_rows, summarize_scenario, ResultEntry, EPISODES_CSV_HEADER,
+};
+use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::FaultScenario;
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Parses `--faults`.
+pub fn parse_faults(list: &str) -> CliResult<Vec<FaultScenario>> {
+    if list.trim() == "all" {
+        return Ok(FaultScenario::paper_masks());
+    }
+    list.split(',')
+        .map(|name| FaultScenario::parse(name).map_err(|e| input(format!("--faults: {e}"))))
+        .collect()
+}
+
+/// Seeds of an evaluation.
+#[derive(Debug, Serialize)]
+pub struct EvalSeeds {
+    /// Master seed of start poses and noise.
+    pub seed: u64,
+    /// Seed of the fixed test maze.
+    pub maze_seed: u64,
+    /// Seeds of the held-out mazes.
+    pub held_out_maze_seeds: Vec<u64>,
+}
+
+#[derive(Serialize)]
+struct EvalConfigRecord<'a> {
+    sim: &'a SimConfig,
+    protocol: &'a EvalProtocol,
+    policies: Vec<&'a str>,
+    faults: Vec<&'a FaultScenario>,
+}
+
+#[derive(Serialize)]
+struct ResultsFile<'a> {
+    ftnav_version: &'static str,
+    command_line: Vec<String>,
+    seeds: &'a EvalSeeds,
+    config: EvalConfigRecord<'a>,
+    results: Vec<ResultEntry>,
+    held_out_results: Vec<ResultEntry>,
+    timing: Timing,
+}
+
+#[derive(Serialize)]
+struct Timing {
+    seconds: f64,
+    threads: usize,
+}
+
+#[derive(Serialize)]
+struct TrajectoryGroup<'a> {
+    policy: &'a str,
+    fault: &'a str,
+    maze_seed: u64,
+    trajectories: &'a [Trajectory],
+}
+
+/// Builds the evaluation mazes: the test maze, then the held-out ones.
+pub fn eval_worlds(sim: &SimConfig, maze_seed: u64, held_out: u32) -> CliResult<Vec<EvalWorld>> {
+    (0..=u64::from(held_out))
+        .map(|k| {
+            let seed = maze_seed.wrapping_add(k);
+            let world = sim
+                .world
+                .build(&sim.maze, seed)
+                .map_err(|e| input(format!("--config: {e}")))?;
+            Ok(EvalWorld {
+                seed,
+                world: Arc::new(world),
+            })
+        })
+        .collect()
+}
+
+/// Runs every (policy, scenario) on `worlds[..1]` and, separately, on the held-out rest.
+pub fn run_protocol(
+    policies: &[Box<dyn Policy>],
+    scenarios: &[FaultScenario],
+    sim: &SimConfig,
+    protocol: &EvalProtocol,
+    worlds: &[EvalWorld],
+    quiet: bool,
+) -> CliResult<(Vec<ScenarioResult>, Vec<ScenarioResult>)> {
+    let total =
+        (policies.len() * scenarios.len() * worlds.len()) as u64 * u64::from(protocol.episodes);
+    let bar = progress::bar(total, "evaluating", quiet);
+    let tick = || bar.inc(1);
+    let mut test = Vec::new();
+    let mut held = Vec::new();
+    for policy in policies {
+        for scenario in scenarios {
+            bar.set_message(format!("{} / {}", policy.name(), scenario.name));
+            let run = |ws: &[EvalWorld]| {
+                evaluate(policy.as_ref(), scenario, sim, protocol, ws, &tick)
+                    .map_err(|e| CliError::Failure(e.into()))
+            };
+            test.push(run(&worlds[..1])?);
+            if worlds.len() > 1 {
+                held.push(run(&worlds[1..])?);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    Ok((test, held))
+}
+
+/// Runs `ftnav eval`.
+pub fn run(args: &EvalArgs) -> CliResult {
+    let policies = resolve_policies(&args.policy)?;
+    let scenarios = parse_faults(&args.faults)?;
+    let sim = load_sim_config(args.config.as_deref())?;
+    prepare_out_dir(&args.out)?;
+    let pool = thread_pool(args.threads)?;
+    let protocol = EvalProtocol {
+        episodes: args.episodes,
+        seed: args.seed,
+        ..EvalProtocol::default()
+    };
+    let worlds = eval_worlds(&sim, args.maze_seed, args.held_out)?;
+    let started = Instant::now();
+    let (test, held) =
+        pool.install(|| run_protocol(&policies, &scenarios, &sim, &protocol, &worlds, args.quiet))?;
+    let seconds = started.elapsed().as_secs_f64();
+
+    let seeds = EvalSeeds {
+        seed: args.seed,
+        maze_seed: args.maze_seed,
+        held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
+    };
+    let file = ResultsFile {
+        ftnav_version: env!("CARGO_PKG_VERSION"),
+        command_line: std::env::args().collect(),
+        seeds: &seeds,
+        config: EvalConfigRecord {
+            sim: &sim,
+            protocol: &protocol,
+            policies: policies.iter().map(|p| p.name()).collect(),
+            faults: scenarios.iter().collect(),
+        },
+        results: test.iter().map(summarize_scenario).collect(),
+        held_out_results: held.iter().map(summarize_scenario).collect(),
+        timing: Timing {
+            seconds,
+            threads: pool.current_num_threads(),
+        },
+    };
+    let mut csv = String::from(EPISODES_CSV_HEADER);
+    csv.push('\n');
+    for r in test.iter().chain(&held) {
+        episodes_csv_rows(r, &mut csv);
+    }
+    let trajectories: Vec<TrajectoryGroup> = test
+        .iter()
+        .map(|r| TrajectoryGroup {
+            policy: &r.policy,
+            fault: &r.scenario.name,
+            maze_seed: args.maze_seed,
+            trajectories: &r.trajectories,
+        })
+        .collect();
+    write_json(&args.out.join("trajectories.json"), &trajectories)?;
+    write_atomic(&args.out.join("episodes.csv"), csv.as_bytes())?;
+    write_json(&args.out.join("results.json"), &file)?;
+    if !args.quiet {
+        print_table(&file.results, "test maze");
+        if !file.held_out_results.is_empty() {
+            print_table(&file.held_out_results, "held-out mazes");
+        }
+        eprintln!("wrote {}", args.out.join("results.json").display());
+    }
+    Ok(())
+}
+
+fn print_table(rows: &[ResultEntry], title: &str) {
+    eprintln!("{title}:");
+    eprintln!(
+        "  {:<16} {:<14} {:>9} {:>15} {:>11} {:>9}",
+        "policy", "fault", "survival", "95% CI", "median m", "cells"
+    );
+    for r in rows {
+        eprintln!(
+            "  {:<16} {:<14} {:>8.0}% {:>6.0}%–{:>5.0}% {:>11.2} {:>9.1}",
+            r.policy,
+            r.fault,
+            100.0 * r.survival_rate,
+            100.0 * r.survival_ci95[0],
+            100.0 * r.survival_ci95[1],
+            r.distance_m.median,
+            r.coverage_cells.mean
+        );
+    }
+}

@@ -1,0 +1,55 @@
+//! One module per command.
+
+pub mod bench;
+pub mod eval;
+pub mod policies;
+
+use crate::cli::{Cli, Command};
+use crate::error::{input, CliResult};
+use ftnav_sim::env::SimConfig;
+use std::path::Path;
+
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        Command::Bench(args) => bench::run(&args),
+        Command::Eval(args) => eval::run(&args),
+    }
+}
+
+/// Loads the simulator configuration from `--config FILE`, or the paper's defaults.
+pub fn load_sim_config(path: Option<&Path>) -> CliResult<SimConfig> {
+    match path {
+        None => Ok(SimConfig::default()),
+        Some(p) => SimConfig::from_toml_file(p).map_err(|e| input(format!("--config: {e}"))),
+    }
+}
+
+/// A rayon pool with `threads` workers (default: all cores).
+pub fn thread_pool(threads: Option<u64>) -> CliResult<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        b = b.num_threads(n as usize);
+    }
+    b.build()
+        .map_err(|e| crate::error::CliError::Failure(anyhow::anyhow!("cannot start threads: {e}")))
+}
+
+/// Creates the output folder if needed and checks that files can be written into it.
+pub fn prepare_out_dir(dir: &Path) -> CliResult {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        input(format!(
+            "--out: cannot create folder {}: {e}",
+            dir.display()
+        ))
+    })?;
+    let probe = dir.join(format!(".ftnav-write-test.{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| {
+        input(format!(
+            "--out: folder {} is not writable: {e}",
+            dir.display()
+        ))
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}

@@ -1,0 +1,32 @@
+//! `ftnav`: learn and test fault-tolerant navigation behaviours for small robots.
+//!
+//! A thin layer over the library crates: it parses the command line into validated
+//! settings, runs the command, and maps errors to exit codes (2: bad input, 1: failure).
+
+mod cli;
+mod commands;
+mod error;
+mod output;
+mod progress;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version are not errors.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match commands::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

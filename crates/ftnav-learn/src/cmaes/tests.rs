@@ -1,0 +1,369 @@
+//! Convergence on standard test functions, resume bit-exactness and API contracts.
+
+use super::*;
+
+fn sphere(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum()
+}
+
+/// Axis-parallel ellipsoid with condition number 1e6.
+fn ellipsoid(x: &[f64]) -> f64 {
+    let n = x.len();
+    x.iter()
+        .enumerate()
+        .map(|(i, v)| 1e6f64.powf(i as f64 / (n - 1) as f64) * v * v)
+        .sum()
+}
+
+fn rosenbrock(x: &[f64]) -> f64 {
+    x.windows(2)
+        .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
+        .sum()
+}
+
+/// Runs until `target` or a stop; returns (evaluations, best fitness).
+fn run(
+    f: fn(&[f64]) -> f64,
+    mode: Mode,
+    x0: &[f64],
+    sigma0: f64,
+    seed: u64,
+    target: f64,
+) -> (u64, f64) {
+    let opts = CmaesOptions {
+        mode,
+        sigma0,
+        seed,
+        target_fitness: Some(target),
+        max_evaluations: Some(100_000),
+        ..CmaesOptions::new(x0.len())
+    };
+    let mut es = Cmaes::new(opts, x0).unwrap();
+    let n = es.dim();
+    let mut fitness = vec![0.0; es.lambda()];
+    while es.termination().is_none() {
+        for (fi, x) in fitness.iter_mut().zip(es.ask().chunks_exact(n)) {
+            *fi = f(x);
+        }
+        es.tell(&fitness).unwrap();
+    }
+    (es.evaluations(), es.best().unwrap().1)
+}
+
+fn median(mut v: Vec<u64>) -> u64 {
+    v.sort_unstable();
+    v[v.len() / 2]
+}
+
+/// Median evaluations to `target` over 11 seeds; asserts each run reached it
+/// unless `allow_fail` runs may fail (local optima).
+fn median_evals(
+    f: fn(&[f64]) -> f64,
+    mode: Mode,
+    x0: &[f64],
+    sigma0: f64,
+    allow_fail: usize,
+) -> u64 {
+    let target = 1e-10;
+    let mut evals = Vec::new();
+    let mut failed = 0;
+    for seed in 0..11 {
+        let (e, best) = run(f, mode, x0, sigma0, seed, target);
+        if best <= target {
+            evals.push(e);
+        } else {
+            failed += 1;
+        }
+    }
+    assert!(failed <= allow_fail, "{failed} of 11 runs missed {target}");
+    let m = median(evals.clone());
+    eprintln!("{mode:?}: median {m} evaluations, all {evals:?}");
+    m
+}
+
+// Reference medians (pycma, default λ, to 1e-10): sphere ≈ 1,500, ellipsoid ≈ 6,500,
+// Rosenbrock from 0 with σ0 = 0.5 ≈ 5,500. We require ≤ 1.5× each.
+
+#[test]
+fn full_sphere_converges_like_pycma() {
+    let m = median_evals(sphere, Mode::Full, &[1.0; 10], 0.5, 0);
+    assert!(m <= 2_250, "{m}");
+}
+
+#[test]
+fn full_ellipsoid_converges_like_pycma() {
+    let m = median_evals(ellipsoid, Mode::Full, &[1.0; 10], 0.5, 0);
+    assert!(m <= 9_750, "{m}");
+}
+
+#[test]
+fn full_rosenbrock_converges_like_pycma() {
+    let m = median_evals(rosenbrock, Mode::Full, &[0.0; 10], 0.5, 2);
+    assert!(m <= 8_250, "{m}");
+}
+
+#[test]
+fn separable_solves_separable_problems_as_fast_as_full() {
+    let sep_sphere = median_evals(sphere, Mode::Separable, &[1.0; 10], 0.5, 0);
+    let sep_elli = median_evals(ellipsoid, Mode::Separable, &[1.0; 10], 0.5, 0);
+    let full_elli = median_evals(ellipsoid, Mode::Full, &[1.0; 10], 0.5, 0);
+    assert!(sep_sphere <= 2_250, "{sep_sphere}");
+    // The diagonal learns an axis-parallel ellipsoid faster than a full matrix.
+    assert!(sep_elli < full_elli, "{sep_elli} vs {full_elli}");
+}
+
+fn drive(es: &mut Cmaes, generations: usize) {
+    let n = es.dim();
+    let mut fitness = vec![0.0; es.lambda()];
+    for _ in 0..generations {
+        for (fi, x) in fitness.iter_mut().zip(es.ask().chunks_exact(n)) {
+            *fi = rosenbrock(x);
+        }
+        es.tell(&fitness).unwrap();
+    }
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn assert_resume_is_bit_exact(mode: Mode, k: usize) {
+    let opts = CmaesOptions {
+        mode,
+        seed: 11,
+        population: Some(16),
+        eigen_gap: Some(3),
+        ..CmaesOptions::new(12)
+    };
+    let mut straight = Cmaes::new(opts.clone(), &[0.0; 12]).unwrap();
+    drive(&mut straight, 2 * k);
+
+    let mut first = Cmaes::new(opts, &[0.0; 12]).unwrap();
+    drive(&mut first, k);
+    let json = serde_json::to_string(&first).unwrap();
+    drop(first);
+    let mut resumed: Cmaes = serde_json::from_str(&json).unwrap();
+    drive(&mut resumed, k);
+
+    assert_eq!(bits(resumed.mean()), bits(straight.mean()));
+    assert_eq!(resumed.sigma().to_bits(), straight.sigma().to_bits());
+    let (bx, bf) = straight.best().unwrap();
+    let (rx, rf) = resumed.best().unwrap();
+    assert_eq!((bits(rx), rf.to_bits()), (bits(bx), bf.to_bits()));
+    assert_eq!(resumed.evaluations(), straight.evaluations());
+    // Next populations agree too, and so does the whole serialized state.
+    assert_eq!(bits(resumed.ask()), bits(straight.ask()));
+    assert_eq!(
+        serde_json::to_string(&resumed).unwrap(),
+        serde_json::to_string(&straight).unwrap()
+    );
+}
+
+#[test]
+fn separable_resume_is_bit_exact() {
+    assert_resume_is_bit_exact(Mode::Separable, 40);
+}
+
+#[test]
+fn full_resume_is_bit_exact() {
+    // k = 40 is not a multiple of the eigen gap 3: resume falls mid-cycle.
+    assert_resume_is_bit_exact(Mode::Full, 40);
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let a = run(rosenbrock, Mode::Full, &[0.0; 5], 0.5, 1, 1e-10);
+    let b = run(rosenbrock, Mode::Full, &[0.0; 5], 0.5, 1, 1e-10);
+    let c = run(rosenbrock, Mode::Full, &[0.0; 5], 0.5, 2, 1e-10);
+    assert_eq!((a.0, a.1.to_bits()), (b.0, b.1.to_bits()));
+    assert_ne!((a.0, a.1.to_bits()), (c.0, c.1.to_bits()));
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let in_pool = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let opts = CmaesOptions {
+                mode: Mode::Full,
+                seed: 5,
+                ..CmaesOptions::new(40)
+            };
+            let mut es = Cmaes::new(opts, &[0.1; 40]).unwrap();
+            drive(&mut es, 30);
+            serde_json::to_string(&es).unwrap()
+        })
+    };
+    assert_eq!(in_pool(1), in_pool(4));
+}
+
+#[test]
+fn ask_is_idempotent_until_tell() {
+    let mut es = Cmaes::new(CmaesOptions::new(3), &[0.0; 3]).unwrap();
+    assert_eq!(es.population(), None);
+    let first = es.ask().to_vec();
+    assert_eq!(es.ask(), first.as_slice());
+    assert_eq!(es.candidate(1), Some(&first[3..6]));
+    assert_eq!(es.candidate(es.lambda()), None);
+    assert_eq!(first.len(), 3 * es.lambda());
+}
+
+#[test]
+fn tell_validates_its_input() {
+    let mut es = Cmaes::new(CmaesOptions::new(3), &[0.0; 3]).unwrap();
+    let lambda = es.lambda();
+    assert_eq!(es.tell(&vec![0.0; lambda]), Err(CmaesError::TellWithoutAsk));
+    es.ask();
+    assert!(matches!(
+        es.tell(&[0.0]),
+        Err(CmaesError::LengthMismatch {
+            what: "fitness",
+            ..
+        })
+    ));
+    let mut f = vec![0.0; lambda];
+    f[2] = f64::NAN;
+    assert!(matches!(
+        es.tell(&f),
+        Err(CmaesError::NonFiniteFitness { index: 2, .. })
+    ));
+    // Still pending after a rejected tell.
+    assert!(es.tell(&vec![1.0; lambda]).is_ok());
+    assert_eq!(es.generation(), 1);
+}
+
+#[test]
+fn new_validates_x0() {
+    let err = Cmaes::new(CmaesOptions::new(3), &[0.0; 2]).unwrap_err();
+    assert!(matches!(
+        err,
+        CmaesError::LengthMismatch {
+            what: "x0",
+            expected: 3,
+            got: 2
+        }
+    ));
+    let err = Cmaes::new(CmaesOptions::new(2), &[0.0, f64::INFINITY]).unwrap_err();
+    assert!(matches!(err, CmaesError::NonFiniteX0 { index: 1, .. }));
+    let err = Cmaes::new(
+        CmaesOptions {
+            sigma0: -1.0,
+            ..CmaesOptions::new(2)
+        },
+        &[0.0; 2],
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("sigma0"), "{err}");
+}
+
+#[test]
+fn minimises_not_maximises() {
+    // f = x0: the mean must move towards −∞.
+    let mut es = Cmaes::new(
+        CmaesOptions {
+            sigma0: 1.0,
+            ..CmaesOptions::new(4)
+        },
+        &[0.0; 4],
+    )
+    .unwrap();
+    let mut fitness = vec![0.0; es.lambda()];
+    for _ in 0..20 {
+        for (fi, x) in fitness.iter_mut().zip(es.ask().chunks_exact(4)) {
+            *fi = x[0];
+        }
+        es.tell(&fitness).unwrap();
+    }
+    assert!(es.mean()[0] < -5.0, "{}", es.mean()[0]);
+    assert!(es.best().unwrap().1 < -5.0);
+}
+
+#[test]
+fn fine_tune_starts_from_best_with_new_sigma() {
+    let mut es = Cmaes::new(
+        CmaesOptions {
+            sigma0: 0.5,
+            ..CmaesOptions::new(5)
+        },
+        &[0.0; 5],
+    )
+    .unwrap();
+    drive(&mut es, 30);
+    let best = es.best().unwrap().0.to_vec();
+    let tuned = es.fine_tune(0.01, 99).unwrap();
+    assert_eq!(tuned.mean(), best.as_slice());
+    assert_eq!(tuned.sigma(), 0.01);
+    assert_eq!(tuned.generation(), 0);
+    assert_eq!(tuned.options().seed, 99);
+    assert!(es.fine_tune(0.0, 1).is_err());
+}
+
+#[test]
+fn termination_criteria_fire() {
+    // max_generations.
+    let opts = CmaesOptions {
+        max_generations: Some(3),
+        ..CmaesOptions::new(3)
+    };
+    let mut es = Cmaes::new(opts, &[1.0; 3]).unwrap();
+    drive(&mut es, 3);
+    assert_eq!(es.termination(), Some(Termination::MaxGenerations));
+    // A flat function stops on tol_fun once the history is full.
+    let mut es = Cmaes::new(CmaesOptions::new(3), &[1.0; 3]).unwrap();
+    let lambda = es.lambda();
+    let mut g = 0;
+    while es.termination().is_none() {
+        es.ask();
+        es.tell(&vec![1.0; lambda]).unwrap();
+        g += 1;
+    }
+    assert_eq!(es.termination(), Some(Termination::TolFun));
+    assert_eq!(g, 10 + (30 * 3usize).div_ceil(lambda) as u64);
+    // Sphere without target stops on tol_x or tol_fun.
+    let opts = CmaesOptions {
+        mode: Mode::Full,
+        sigma0: 0.5,
+        ..CmaesOptions::new(4)
+    };
+    let mut es = Cmaes::new(opts, &[1.0; 4]).unwrap();
+    let mut fitness = vec![0.0; es.lambda()];
+    while es.termination().is_none() && es.generation() < 10_000 {
+        for (fi, x) in fitness.iter_mut().zip(es.ask().chunks_exact(4)) {
+            *fi = sphere(x);
+        }
+        es.tell(&fitness).unwrap();
+    }
+    assert!(
+        matches!(
+            es.termination(),
+            Some(Termination::TolFun | Termination::TolX)
+        ),
+        "{:?}",
+        es.termination()
+    );
+}
+
+#[test]
+fn ill_conditioning_is_detected() {
+    // Scaling one coordinate by 1e9 drives the condition number past 1e14.
+    let opts = CmaesOptions {
+        mode: Mode::Separable,
+        sigma0: 1.0,
+        tol_fun: 0.0,
+        tol_x: 0.0,
+        ..CmaesOptions::new(3)
+    };
+    let mut es = Cmaes::new(opts, &[1.0; 3]).unwrap();
+    let mut fitness = vec![0.0; es.lambda()];
+    while es.termination().is_none() && es.generation() < 20_000 {
+        for (fi, x) in fitness.iter_mut().zip(es.ask().chunks_exact(3)) {
+            *fi = 1e18 * x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        }
+        es.tell(&fitness).unwrap();
+    }
+    assert_eq!(es.termination(), Some(Termination::ConditionCov));
+    assert!(es.axis_ratio() > 1e7);
+}

@@ -1,0 +1,282 @@
+//! The paper's evaluation protocol: many episodes of one policy under one fault scenario,
+//! in fixed mazes, from random start poses, in parallel and bit-identical for any number of
+//! threads.
+//!
+//! Episode `i` in maze `m` uses the seed `derive_seed(seed, [m, i])` for its start pose and
+//! noise, whatever the policy and the fault scenario: every policy and scenario meets the
+//! same starts (common random numbers), so comparisons are paired and fair.
+
+use crate::policy::Policy;
+use ftnav_sim::coverage::CoverageGrid;
+use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
+use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::geom::Pose;
+use ftnav_sim::rng::derive_seed;
+use ftnav_sim::world::World;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use thiserror::Error;
+
+/// Errors of an evaluation.
+#[derive(Debug, Error)]
+pub enum EvalError {
+    /// The environment failed (bad configuration, no free start pose, ...).
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+/// The protocol's settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalProtocol {
+    /// Episodes per maze.
+    pub episodes: u32,
+    /// Master seed of start poses and noise.
+    pub seed: u64,
+    /// Episodes whose trajectory is recorded, per scenario (the first ones of the first maze).
+    pub trajectories: u32,
+}
+
+impl Default for EvalProtocol {
+    fn default() -> Self {
+        EvalProtocol {
+            episodes: 100,
+            seed: 2019,
+            trajectories: 10,
+        }
+    }
+}
+
+/// A maze the protocol runs in.
+#[derive(Clone, Debug)]
+pub struct EvalWorld {
+    /// The seed it was generated from (or an identifier for non-maze worlds).
+    pub seed: u64,
+    /// The world.
+    pub world: Arc<World>,
+}
+
+/// One evaluated episode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Seed of the maze.
+    pub maze_seed: u64,
+    /// Index of the episode within its maze.
+    pub index: u32,
+    /// Seed of the episode (start pose and noise).
+    pub seed: u64,
+    /// Start pose.
+    pub start: Pose,
+    /// Policy steps completed without collision.
+    pub steps_survived: u32,
+    /// Steps of a full episode.
+    pub steps_total: u32,
+    /// Whether it ended in a collision.
+    pub collided: bool,
+    /// Simulated seconds until the end (collision or time limit).
+    pub seconds_survived: f64,
+    /// Distance travelled, metres.
+    pub distance: f64,
+    /// Cells of the 8 × 4 reward grid visited.
+    pub coverage_cells: u32,
+    /// Sum of rewards.
+    pub episode_return: f64,
+}
+
+/// A recorded trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    /// Seed of the maze.
+    pub maze_seed: u64,
+    /// Index of the episode.
+    pub index: u32,
+    /// Whether it ended in a collision.
+    pub collided: bool,
+    /// Poses `[x, y, θ]` at every integration piece, from the start.
+    pub poses: Vec<[f64; 3]>,
+    /// Poses `[x, y, θ]` at which the policy read its sensors (one per step or perception
+    /// move), for drawing the sensor cones.
+    pub readings_at: Vec<[f64; 3]>,
+}
+
+/// Everything measured for one (policy, scenario).
+#[derive(Clone, Debug)]
+pub struct ScenarioResult {
+    /// The policy's name.
+    pub policy: String,
+    /// The scenario.
+    pub scenario: FaultScenario,
+    /// Steps of a full episode.
+    pub steps_per_episode: u32,
+    /// Seconds of one step.
+    pub step_seconds: f64,
+    /// Every episode, in (maze, index) order.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Entry counts over all episodes on the fine coverage map (of the first maze).
+    pub coverage_map: CoverageGrid,
+    /// The first recorded trajectories.
+    pub trajectories: Vec<Trajectory>,
+}
+
+/// The simulator configuration of an evaluation: episode length and step from the policy.
+pub fn config_for(policy: &dyn Policy, base: &SimConfig) -> SimConfig {
+    let mut cfg = base.clone();
+    cfg.episode.max_steps = policy.steps_per_episode();
+    cfg.episode.step_seconds = policy.step_seconds();
+    cfg
+}
+
+struct Worker {
+    env: Env,
+    policy: Box<dyn Policy>,
+}
+
+struct EpisodeOutput {
+    record: EpisodeRecord,
+    map: Option<CoverageGrid>,
+    trajectory: Option<Trajectory>,
+}
+
+/// A pose as `[x, y, θ]`, rounded to 0.1 mm and 0.1 mrad (figures need no more; it keeps
+/// trajectory files small).
+fn pose3(p: &Pose) -> [f64; 3] {
+    let r = |v: f64| (v * 1e4).round() / 1e4;
+    [r(p.x), r(p.y), r(p.theta)]
+}
+
+fn run_episode(
+    w: &mut Worker,
+    world: &EvalWorld,
+    index: u32,
+    protocol: &EvalProtocol,
+    scenario: &FaultScenario,
+    record_map: bool,
+    record_trajectory: bool,
+) -> Result<EpisodeOutput, EnvError> {
+    let env = &mut w.env;
+    if !Arc::ptr_eq(env.world(), &world.world) {
+        env.set_world(world.world.clone());
+    }
+    env.set_record_map(record_map);
+    env.set_record_trace(record_trajectory);
+    let seed = derive_seed(protocol.seed, &[world.seed, u64::from(index)]);
+    let opts = ResetOptions {
+        seed,
+        maze_seed: None,
+        start: None,
+        faults: scenario.spec.clone(),
+    };
+    let mut obs = env.reset_with(&opts)?;
+    let start = env.state().pose;
+    w.policy.reset();
+    let mut ret = 0.0;
+    let mut readings_at = vec![pose3(&start)];
+    loop {
+        let s = w.policy.run_step(env, &obs);
+        ret += s.reward;
+        obs = s.observation;
+        if record_trajectory {
+            readings_at.push(pose3(&s.info.pose));
+        }
+        if s.done() {
+            break;
+        }
+    }
+    let summary = env.summary(ret);
+    let steps_total = env.config().episode.max_steps;
+    let record = EpisodeRecord {
+        maze_seed: world.seed,
+        index,
+        seed,
+        start,
+        steps_survived: summary.steps_survived,
+        steps_total,
+        collided: summary.collided,
+        seconds_survived: summary.elapsed,
+        distance: summary.distance,
+        coverage_cells: summary.coverage_cells,
+        episode_return: summary.episode_return,
+    };
+    let trajectory = record_trajectory.then(|| Trajectory {
+        maze_seed: world.seed,
+        index,
+        collided: summary.collided,
+        poses: env.trace().unwrap_or(&[]).iter().map(pose3).collect(),
+        readings_at,
+    });
+    Ok(EpisodeOutput {
+        record,
+        map: if record_map {
+            env.coverage_map().cloned()
+        } else {
+            None
+        },
+        trajectory,
+    })
+}
+
+/// Runs the protocol for one policy and scenario over `worlds` (the first is the test
+/// maze: its episodes feed the coverage map and the trajectories).
+///
+/// Runs on the current rayon pool; `progress` is called once per finished episode.
+pub fn evaluate(
+    policy: &dyn Policy,
+    scenario: &FaultScenario,
+    sim: &SimConfig,
+    protocol: &EvalProtocol,
+    worlds: &[EvalWorld],
+    progress: &(dyn Fn() + Sync),
+) -> Result<ScenarioResult, EvalError> {
+    let cfg = config_for(policy, sim);
+    let jobs: Vec<(usize, u32)> = (0..worlds.len())
+        .flat_map(|m| (0..protocol.episodes).map(move |i| (m, i)))
+        .collect();
+    let template = Env::new(cfg.clone())?;
+    let outputs: Result<Vec<EpisodeOutput>, EnvError> = jobs
+        .par_iter()
+        .map_init(
+            || Worker {
+                env: template.clone(),
+                policy: policy.clone_box(),
+            },
+            |w, &(m, i)| {
+                let first_maze = m == 0;
+                let out = run_episode(
+                    w,
+                    &worlds[m],
+                    i,
+                    protocol,
+                    scenario,
+                    first_maze,
+                    first_maze && i < protocol.trajectories,
+                );
+                progress();
+                out
+            },
+        )
+        .collect();
+    let outputs = outputs?;
+    let first = &worlds[0].world;
+    let mut coverage_map =
+        CoverageGrid::new(first.bounds(), cfg.reward.map_cols, cfg.reward.map_rows);
+    let mut episodes = Vec::with_capacity(outputs.len());
+    let mut trajectories = Vec::new();
+    for out in outputs {
+        if let Some(m) = &out.map {
+            coverage_map.accumulate(m);
+        }
+        if let Some(t) = out.trajectory {
+            trajectories.push(t);
+        }
+        episodes.push(out.record);
+    }
+    Ok(ScenarioResult {
+        policy: policy.name().to_string(),
+        scenario: scenario.clone(),
+        steps_per_episode: cfg.episode.max_steps,
+        step_seconds: cfg.episode.step_seconds,
+        episodes,
+        coverage_map,
+        trajectories,
+    })
+}

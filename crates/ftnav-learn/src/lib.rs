@@ -1,0 +1,13 @@
+//! # ftnav-learn
+//!
+//! Policies, the CMA-ES optimiser, training and evaluation.
+//!
+//! | module | contents |
+//! |---|---|
+//! | [`policy`] | the [`policy::Policy`] trait and the built-in policies (Braitenberg, ...) |
+//! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
+//! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
+
+pub mod cmaes;
+pub mod eval;
+pub mod policy;

@@ -1,0 +1,50 @@
+//! The [`Policy`] trait that every controller implements, and the built-in policies.
+//!
+//! A policy turns observations into wheel commands, once per policy step of its own
+//! duration. Most policies only implement [`Policy::act`]; a policy that needs more than one
+//! move per step (the fault-tolerant policy's perception moves) overrides
+//! [`Policy::run_step`], which drives the environment for one whole policy step.
+
+pub mod braitenberg;
+
+use ftnav_sim::env::{Env, Observation, Step};
+use ftnav_sim::robot::WheelCommand;
+
+/// A controller: observation in, wheel command out.
+///
+/// Instances hold per-episode state (for example the previous command) and scratch
+/// buffers, so every worker thread owns its own instance, made with
+/// [`Policy::clone_box`].
+pub trait Policy: Send + Sync {
+    /// Short name, used in results (`braitenberg`, `simple`, `fault-tolerant`, ...).
+    fn name(&self) -> &str;
+
+    /// Simulated seconds of one policy step.
+    fn step_seconds(&self) -> f64;
+
+    /// Policy steps per episode.
+    fn steps_per_episode(&self) -> u32;
+
+    /// Forgets per-episode state; called after every reset.
+    fn reset(&mut self) {}
+
+    /// The command for the next step, given the latest observation.
+    fn act(&mut self, observation: &Observation) -> WheelCommand;
+
+    /// Drives `env` for one policy step from `observation` and returns the step.
+    ///
+    /// The default holds [`Policy::act`]'s command for [`Policy::step_seconds`].
+    fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
+        let cmd = self.act(observation);
+        env.step_for(cmd, self.step_seconds())
+    }
+
+    /// A fresh instance with the same parameters (and reset per-episode state).
+    fn clone_box(&self) -> Box<dyn Policy>;
+}
+
+impl Clone for Box<dyn Policy> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}

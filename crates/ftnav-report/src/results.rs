@@ -1,0 +1,178 @@
+//! The per-(policy, fault) summary written to `results.json`, and `episodes.csv`.
+
+use crate::stats::{histogram, mean, median, summarize, wilson_interval};
+use ftnav_learn::eval::{EpisodeRecord, ScenarioResult};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Number of bins of the steps-survived histogram (10 steps each for 60-step episodes).
+pub const HISTOGRAM_BINS: usize = 6;
+
+/// Histogram of steps survived.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Histogram {
+    /// Width of a bin, policy steps.
+    pub bin_width: f64,
+    /// Episodes per bin; bins are [0, w), [w, 2w), …, the last closed on the right.
+    pub counts: Vec<u64>,
+}
+
+/// Steps survived.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepsSurvived {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// Histogram over the episode.
+    pub histogram: Histogram,
+}
+
+/// Mean and median.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeanMedian {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+}
+
+/// The five-number summary plus the mean.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Distribution {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// First quartile.
+    pub q1: f64,
+    /// Third quartile.
+    pub q3: f64,
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+/// One entry of `results.json`: a (policy, fault) pair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResultEntry {
+    /// The policy's name.
+    pub policy: String,
+    /// The fault scenario's name.
+    pub fault: String,
+    /// Number of episodes.
+    pub episodes: usize,
+    /// Seeds of the mazes the episodes ran in.
+    pub maze_seeds: Vec<u64>,
+    /// Fraction of episodes with no collision in the whole episode.
+    pub survival_rate: f64,
+    /// Wilson 95 % interval of the survival rate.
+    pub survival_ci95: [f64; 2],
+    /// Policy steps survived.
+    pub steps_survived: StepsSurvived,
+    /// Simulated seconds survived.
+    pub seconds_survived: MeanMedian,
+    /// Distance travelled per episode, metres.
+    pub distance_m: Distribution,
+    /// Cells of the 8 × 4 grid visited.
+    pub coverage_cells: MeanMedian,
+    /// Mean episode return.
+    pub mean_return: f64,
+    /// Entry counts on the 80 × 40 map over all episodes, row-major from the lower-left.
+    pub coverage_map: Vec<u32>,
+}
+
+fn column(episodes: &[EpisodeRecord], f: impl Fn(&EpisodeRecord) -> f64) -> Vec<f64> {
+    episodes.iter().map(f).collect()
+}
+
+/// Summarises one scenario.
+pub fn summarize_scenario(r: &ScenarioResult) -> ResultEntry {
+    let eps = &r.episodes;
+    let survived = eps.iter().filter(|e| !e.collided).count() as u64;
+    let n = eps.len() as u64;
+    let (lo, hi) = wilson_interval(survived, n, 0.95);
+    let steps = column(eps, |e| f64::from(e.steps_survived));
+    let seconds = column(eps, |e| e.seconds_survived);
+    let cells = column(eps, |e| f64::from(e.coverage_cells));
+    let dist = summarize(&column(eps, |e| e.distance));
+    let mut maze_seeds: Vec<u64> = Vec::new();
+    for e in eps {
+        if !maze_seeds.contains(&e.maze_seed) {
+            maze_seeds.push(e.maze_seed);
+        }
+    }
+    let bin_width = f64::from(r.steps_per_episode) / HISTOGRAM_BINS as f64;
+    ResultEntry {
+        policy: r.policy.clone(),
+        fault: r.scenario.name.clone(),
+        episodes: eps.len(),
+        maze_seeds,
+        survival_rate: if n == 0 {
+            0.0
+        } else {
+            survived as f64 / n as f64
+        },
+        survival_ci95: [lo, hi],
+        steps_survived: StepsSurvived {
+            mean: mean(&steps),
+            median: median(&steps),
+            histogram: Histogram {
+                bin_width,
+                counts: histogram(&steps, bin_width, HISTOGRAM_BINS),
+            },
+        },
+        seconds_survived: MeanMedian {
+            mean: mean(&seconds),
+            median: median(&seconds),
+        },
+        distance_m: Distribution {
+            mean: dist.mean,
+            median: dist.median,
+            q1: dist.q1,
+            q3: dist.q3,
+            min: dist.min,
+            max: dist.max,
+        },
+        coverage_cells: MeanMedian {
+            mean: mean(&cells),
+            median: median(&cells),
+        },
+        mean_return: mean(&column(eps, |e| e.episode_return)),
+        coverage_map: r.coverage_map.visits().to_vec(),
+    }
+}
+
+/// The header of `episodes.csv`.
+pub const EPISODES_CSV_HEADER: &str = "policy,fault,maze_seed,episode,seed,start_x,start_y,start_theta,steps_survived,steps_total,collided,seconds_survived,distance_m,coverage_cells,return";
+
+/// Appends the rows of one scenario to `episodes.csv` text.
+pub fn episodes_csv_rows(r: &ScenarioResult, out: &mut String) {
+    for e in &r.episodes {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{}",
+            r.policy,
+            r.scenario.name,
+            e.maze_seed,
+            e.index,
+            e.seed,
+            e.start.x,
+            e.start.y,
+            e.start.theta,
+            e.steps_survived,
+            e.steps_total,
+            e.collided,
+            e.seconds_survived,
+            e.distance,
+            e.coverage_cells,
+            e.episode_return
+        );
+    }
+}

@@ -1,0 +1,808 @@
+//! Exact continuous collision tests of the robot's circular footprint against the walls.
+//!
+//! The footprint (a disc of radius `r`) touches a wall segment exactly when its centre is
+//! within `r` of the segment, that is inside the segment's *capsule* (Minkowski sum of the
+//! segment and the disc): two side lines offset by ±`r` and two end-point circles. A path
+//! that starts outside every capsule first touches one at a point of a capsule's border, so
+//! the first contact is the earliest hit of the path with one of those four pieces.
+//!
+//! Every path is written in the frame of its start point `p0`, with the unit tangent `T`,
+//! the unit normal `N` towards the centre of curvature and the curvature `κ` (0 for a line):
+//!
+//! ```text
+//! p(u) = p0 + (u·T + τ·u·N) / (1 + τ²),   τ = κu/2 = tan(θ/2)
+//! ```
+//!
+//! where `θ` is the angle turned. On a line `u` is the distance travelled; on an arc `u ≥ 0`
+//! covers θ ∈ [0, π), `u = ±∞` is θ = π and `u < 0` covers θ ∈ (π, 2π). In `u`, hitting a
+//! side line and hitting an end circle are both quadratic equations whose discriminants
+//! factor into products of differences (no cancellation), and with `κ → 0` they turn into
+//! the line equations continuously, so a huge radius of curvature behaves like a line. Only
+//! the earliest root is turned into a fraction of the path (one `atan` per query); roots are
+//! ordered by a trigonometry-free pseudo-angle.
+//!
+//! Tolerance: contact is declared at distance ≤ `radius +` [`CONTACT_SLOP`]. The reported
+//! fraction is therefore never later than the exact first contact at `radius` (no
+//! tunnelling, whatever the step), and earlier by at most the time the centre needs to
+//! approach by 1e-9 m (more at exact tangency, where a 1e-9 m margin is gained over a
+//! longer stretch of path).
+
+use crate::geom::{Aabb, Path, Segment, Vec2};
+use crate::world::{QueryScratch, World};
+use std::f64::consts::{PI, TAU};
+
+/// Margin (metres) added to the footprint radius by every query of this module, so that
+/// rounding errors (about 1e-14 m in an arena of metres) and exact tangencies are reported
+/// as contacts rather than missed.
+pub const CONTACT_SLOP: f64 = 1e-9;
+
+/// Tolerance (metres) along a wall when deciding whether a side-line hit lies beside the
+/// wall; hits just past an end are also covered by the end circle.
+const SIDE_TOL: f64 = 1e-12;
+
+/// Arcs turning less than this (radians) are boxed by the triangle of their end points and
+/// tangent crossing (at most tan(1) ≈ 1.56 radii from the start); longer ones by their
+/// whole circle.
+const ARC_BOX_TRIANGLE: f64 = 2.0;
+
+/// The smallest fraction `t` ∈ [0, 1] of `path` at which its point comes within `radius`
+/// of a wall (within `radius +` [`CONTACT_SLOP`], see the module docs), or `None` if the
+/// whole path stays clear. A start already in contact gives `Some(0.0)`.
+///
+/// Exact and continuous for lines and arcs of any length, sweep (also beyond 2π) and
+/// radius of curvature; walls are found through the world's broadphase.
+pub fn first_contact(
+    world: &World,
+    path: &Path,
+    radius: f64,
+    scratch: &mut QueryScratch,
+) -> Option<f64> {
+    let r = radius + CONTACT_SLOP;
+    let Some((sweep, bounds)) = Sweep::new(path) else {
+        return overlaps(world, path.start(), radius, scratch).then_some(0.0);
+    };
+    let region = bounds.inflated(r);
+    let segments = world.segments();
+    let mut best = Best::NONE;
+    for &i in world.candidates(&region, scratch) {
+        let seg = &segments[i as usize];
+        if !seg.aabb().intersects(&region) || sweep.separated(seg, r) {
+            continue;
+        }
+        let wall = WallFrame::new(seg, sweep.p0);
+        if wall.touches(r) {
+            return Some(0.0);
+        }
+        // An end circle can only be reached if its centre lies in the inflated path box.
+        if region.contains(seg.a) {
+            sweep.hit_circle(wall.qa, r, &mut best);
+        }
+        if region.contains(seg.b) {
+            sweep.hit_circle(wall.qb, r, &mut best);
+        }
+        sweep.hit_sides(&wall, r, &mut best);
+    }
+    best.found().then(|| sweep.fraction(best.u))
+}
+
+/// Whether a disc of `radius` at `centre` touches a wall (distance ≤ `radius +`
+/// [`CONTACT_SLOP`], the same test as the start of [`first_contact`]).
+pub fn overlaps(world: &World, centre: Vec2, radius: f64, scratch: &mut QueryScratch) -> bool {
+    let r = radius + CONTACT_SLOP;
+    let region = Aabb::new(centre, centre).inflated(r);
+    let segments = world.segments();
+    world
+        .candidates(&region, scratch)
+        .iter()
+        .any(|&i| WallFrame::new(&segments[i as usize], centre).touches(r))
+}
+
+/// Exact distance from `centre` to the nearest wall, searched through the broadphase in
+/// boxes that double in size until the nearest wall found is provably the nearest.
+pub fn min_distance(world: &World, centre: Vec2, scratch: &mut QueryScratch) -> f64 {
+    let segments = world.segments();
+    let bounds = world.bounds();
+    let mut half = world.grid().cell_size();
+    loop {
+        let region = Aabb::new(centre, centre).inflated(half);
+        let best_sq = world
+            .candidates(&region, scratch)
+            .iter()
+            .map(|&i| distance_sq(&segments[i as usize], centre))
+            .fold(f64::INFINITY, f64::min);
+        // A wall nearer than `half` crosses the box, so it is among the candidates.
+        let covers_all = region.contains(bounds.min) && region.contains(bounds.max);
+        if best_sq <= half * half || covers_all {
+            return best_sq.sqrt();
+        }
+        half *= 2.0;
+    }
+}
+
+/// Squared distance from `p` to a segment.
+#[inline]
+fn distance_sq(s: &Segment, p: Vec2) -> f64 {
+    (s.closest_point(p) - p).norm_sq()
+}
+
+/// A wall seen from a point: its frame and the point's coordinates in it.
+struct WallFrame {
+    /// Unit direction from `a` to `b`.
+    dir: Vec2,
+    /// Unit normal, `dir` turned by +90°.
+    normal: Vec2,
+    /// Length of the wall.
+    len: f64,
+    /// The point minus end `a`.
+    qa: Vec2,
+    /// The point minus end `b`.
+    qb: Vec2,
+    /// Position of the point along the wall (0 at `a`, `len` at `b`).
+    along: f64,
+    /// Signed offset of the point from the wall's line.
+    offset: f64,
+}
+
+impl WallFrame {
+    #[inline]
+    fn new(seg: &Segment, p: Vec2) -> Self {
+        let d = seg.b - seg.a;
+        let len = d.norm();
+        let dir = d * (1.0 / len);
+        let normal = dir.perp();
+        let qa = p - seg.a;
+        WallFrame {
+            dir,
+            normal,
+            len,
+            qa,
+            qb: p - seg.b,
+            along: dir.dot(qa),
+            offset: normal.dot(qa),
+        }
+    }
+
+    /// Whether the point is within `r` of the wall.
+    #[inline]
+    fn touches(&self, r: f64) -> bool {
+        let r2 = r * r;
+        self.qa.norm_sq() <= r2
+            || self.qb.norm_sq() <= r2
+            || (self.offset.abs() <= r && self.along >= 0.0 && self.along <= self.len)
+    }
+}
+
+/// The earliest root found so far: its pseudo-angle key and its parameter `u`.
+#[derive(Clone, Copy)]
+struct Best {
+    key: f64,
+    u: f64,
+}
+
+impl Best {
+    const NONE: Best = Best {
+        key: f64::INFINITY,
+        u: f64::NAN,
+    };
+
+    #[inline]
+    fn found(&self) -> bool {
+        self.key < f64::INFINITY
+    }
+}
+
+/// A moving path in the frame of its start point (see the module docs).
+struct Sweep {
+    /// Start point.
+    p0: Vec2,
+    /// Unit tangent at the start, in the direction of motion.
+    tangent: Vec2,
+    /// Unit normal towards the centre of curvature (for a line: `tangent` turned by +90°).
+    normal: Vec2,
+    /// Curvature (1/m), 0 for a line.
+    kappa: f64,
+    /// Largest key inside the path: its length for a line, the pseudo-angle of the sweep
+    /// for an arc (∞ for sweeps of a full turn or more).
+    limit: f64,
+    /// Converts the end of the path to 1: 1/length for a line, 1/|sweep| for an arc.
+    scale: f64,
+    /// The path lies in the band `0 ≤ normal·(p − p0) ≤ band` (0 for a line).
+    band: f64,
+}
+
+impl Sweep {
+    /// The local form of a path and a box holding it, or `None` if it does not move.
+    #[inline]
+    fn new(path: &Path) -> Option<(Sweep, Aabb)> {
+        match *path {
+            Path::Still(_) => None,
+            Path::Line { from, to } => {
+                let d = to - from;
+                let len = d.norm();
+                if len == 0.0 || !len.is_finite() {
+                    return None;
+                }
+                let tangent = d * (1.0 / len);
+                let sweep = Sweep {
+                    p0: from,
+                    tangent,
+                    normal: tangent.perp(),
+                    kappa: 0.0,
+                    limit: len,
+                    scale: 1.0 / len,
+                    band: 0.0,
+                };
+                Some((sweep, Aabb::new(from.min(to), from.max(to))))
+            }
+            Path::Arc {
+                centre,
+                radius,
+                start_angle,
+                sweep,
+            } => {
+                debug_assert!(radius >= 0.0, "arc radius must be ≥ 0, got {radius}");
+                let turn = sweep.abs();
+                if radius == 0.0 || turn == 0.0 {
+                    return None;
+                }
+                let out = Vec2::from_angle(start_angle);
+                let tangent = if sweep > 0.0 { out.perp() } else { -out.perp() };
+                let normal = -out;
+                let p0 = centre + out * radius;
+                let half_tan = (0.5 * turn).tan();
+                // Offset of the end along the normal: R(1 − cos turn) = 2R·τ²/(1 + τ²).
+                let k = 2.0 * radius * half_tan / (1.0 + half_tan * half_tan);
+                let end_offset = k * half_tan;
+                let bounds = if turn < ARC_BOX_TRIANGLE {
+                    // The arc lies in the triangle of its ends and the crossing of their
+                    // tangents; the end is found from tan(turn/2) without more trigonometry.
+                    let end = p0 + tangent * k + normal * end_offset;
+                    let apex = p0 + tangent * (radius * half_tan);
+                    Aabb::new(p0, p0).including(end).including(apex)
+                } else {
+                    let e = Vec2::new(radius, radius);
+                    Aabb::new(centre - e, centre + e)
+                };
+                let sweep = Sweep {
+                    p0,
+                    tangent,
+                    normal,
+                    kappa: 1.0 / radius,
+                    limit: if turn >= TAU {
+                        f64::INFINITY
+                    } else {
+                        pseudo_angle(half_tan)
+                    },
+                    scale: 1.0 / turn,
+                    band: if turn < PI { end_offset } else { 2.0 * radius },
+                };
+                Some((sweep, bounds))
+            }
+        }
+    }
+
+    /// Whether the wall lies wholly on one side of the band holding the path, farther than
+    /// `r` from it (a separating axis along the start normal).
+    #[inline]
+    fn separated(&self, seg: &Segment, r: f64) -> bool {
+        let na = self.normal.dot(seg.a - self.p0);
+        let nb = self.normal.dot(seg.b - self.p0);
+        (na < -r && nb < -r) || (na > self.band + r && nb > self.band + r)
+    }
+
+    /// The ordering key of parameter `u` (∞ or NaN if `u` is not on the path).
+    #[inline]
+    fn key(&self, u: f64) -> f64 {
+        if self.kappa == 0.0 {
+            if u >= 0.0 {
+                u
+            } else {
+                f64::INFINITY
+            }
+        } else {
+            pseudo_angle(0.5 * self.kappa * u)
+        }
+    }
+
+    /// The fraction of the path at parameter `u`.
+    #[inline]
+    fn fraction(&self, u: f64) -> f64 {
+        if self.kappa == 0.0 {
+            return (u * self.scale).clamp(0.0, 1.0);
+        }
+        let mut theta = 2.0 * (0.5 * self.kappa * u).atan();
+        if theta < 0.0 {
+            theta += TAU;
+        }
+        (theta * self.scale).clamp(0.0, 1.0)
+    }
+
+    /// The displacement from the start at parameter `u`, as (tangent, normal) components.
+    #[inline]
+    fn displacement(&self, u: f64) -> (f64, f64) {
+        let tau = 0.5 * self.kappa * u;
+        if tau.is_infinite() {
+            return (0.0, 2.0 / self.kappa);
+        }
+        let k = u / (1.0 + tau * tau);
+        (k, tau * k)
+    }
+
+    /// Records in `best` the earliest hit of the path (which starts outside the capsule of
+    /// radius `r`) with the capsule's side lines, beside the wall.
+    #[inline]
+    fn hit_sides(&self, wall: &WallFrame, r: f64, best: &mut Best) {
+        let a = wall.normal.dot(self.tangent);
+        let b = wall.normal.dot(self.normal);
+        let dt = wall.dir.dot(self.tangent);
+        let dn = wall.dir.dot(self.normal);
+        for h in [r, -r] {
+            // m·(p(u) − a) = h  ⇔  (κ/2)(b + κg/2)·u² + a·u + g = 0,  g = offset − h.
+            let g = wall.offset - h;
+            let w = b + self.kappa * g;
+            let disc = 0.25 * (1.0 - w) * (1.0 + w);
+            if disc < 0.0 {
+                continue;
+            }
+            let quad = 0.5 * self.kappa * (b + 0.5 * self.kappa * g);
+            for u in roots(quad, 0.5 * a, g, disc) {
+                let key = self.key(u);
+                if !(key <= self.limit && key < best.key) {
+                    continue;
+                }
+                let (ct, cn) = self.displacement(u);
+                let along = wall.along + ct * dt + cn * dn;
+                if along >= -SIDE_TOL && along <= wall.len + SIDE_TOL {
+                    *best = Best { key, u };
+                }
+            }
+        }
+    }
+
+    /// Records in `best` the earliest hit of the path with the circle of radius `r` around
+    /// a wall end, given `q` = start − end (the start lies outside the circle).
+    #[inline]
+    fn hit_circle(&self, q: Vec2, r: f64, best: &mut Best) {
+        // |p(u) − end|² = r²  ⇔  (1 + κ(q·N + κg/4))·u² + 2(q·T)·u + g = 0,  g = |q|² − r².
+        let g = q.norm_sq() - r * r;
+        let qt = q.dot(self.tangent);
+        let qn = q.dot(self.normal);
+        let w = qn + 0.5 * self.kappa * g;
+        let disc = (r - w) * (r + w);
+        if disc < 0.0 || (self.kappa == 0.0 && qt >= 0.0) {
+            return;
+        }
+        let quad = 1.0 + self.kappa * (qn + 0.25 * self.kappa * g);
+        for u in roots(quad, qt, g, disc) {
+            let key = self.key(u);
+            if key <= self.limit && key < best.key {
+                *best = Best { key, u };
+            }
+        }
+    }
+}
+
+/// Both roots of `a·u² + 2b·u + c = 0` given its reduced discriminant `disc = b² − ac` ≥ 0,
+/// in the cancellation-free form `q/a`, `c/q` with `q = −(b + sign(b)·√disc)`. A vanishing
+/// `a` gives an infinite root (θ = π on an arc); meaningless roots come out as NaN.
+#[inline]
+fn roots(a: f64, b: f64, c: f64, disc: f64) -> [f64; 2] {
+    let q = -(b + disc.sqrt().copysign(b));
+    [q / a, c / q]
+}
+
+/// A monotone, trigonometry-free stand-in for the angle θ ∈ [0, 2π) turned along an arc,
+/// from `tau` = tan(θ/2): θ ∈ [0, π) maps to [0, 1), θ = π (τ = ±∞) to 1, θ ∈ (π, 2π) to
+/// (1, 2). Precise where θ is small, so tiny sweeps keep their relative accuracy.
+#[inline]
+fn pseudo_angle(tau: f64) -> f64 {
+    if tau.is_infinite() {
+        1.0
+    } else if tau >= 0.0 {
+        tau / (1.0 + tau)
+    } else {
+        2.0 + tau / (1.0 - tau)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    const R: f64 = 0.09;
+
+    fn world(walls: &[(f64, f64, f64, f64)]) -> World {
+        World::new(
+            walls
+                .iter()
+                .map(|&(ax, ay, bx, by)| Segment::new(Vec2::new(ax, ay), Vec2::new(bx, by)))
+                .collect(),
+        )
+        .unwrap()
+    }
+
+    fn line(ax: f64, ay: f64, bx: f64, by: f64) -> Path {
+        Path::Line {
+            from: Vec2::new(ax, ay),
+            to: Vec2::new(bx, by),
+        }
+    }
+
+    fn arc(cx: f64, cy: f64, radius: f64, start_angle: f64, sweep: f64) -> Path {
+        Path::Arc {
+            centre: Vec2::new(cx, cy),
+            radius,
+            start_angle,
+            sweep,
+        }
+    }
+
+    fn contact(w: &World, p: &Path) -> Option<f64> {
+        first_contact(w, p, R, &mut QueryScratch::new())
+    }
+
+    /// Asserts a contact at `expected`, never later and at most `early` earlier.
+    fn assert_contact_at(got: Option<f64>, expected: f64, early: f64) {
+        let t = got.unwrap_or_else(|| panic!("no contact, expected {expected}"));
+        assert!(
+            t <= expected + 1e-12 && t >= expected - early,
+            "contact at {t}, expected {expected}"
+        );
+    }
+
+    #[test]
+    fn line_stops_one_radius_before_a_wall() {
+        let w = world(&[(1.0, -1.0, 1.0, 1.0)]);
+        // The centre reaches x = 1 − 0.09 = 0.91 after 0.91 of a 2 m path: t = 0.455.
+        assert_contact_at(contact(&w, &line(0.0, 0.0, 2.0, 0.0)), 0.455, 1e-8);
+        // Backwards, away from the wall: never.
+        assert_eq!(contact(&w, &line(0.0, 0.0, -2.0, 0.0)), None);
+        // Stopping 1 µm short of the contact point: clear.
+        assert_eq!(contact(&w, &line(0.0, 0.0, 0.909_999, 0.0)), None);
+    }
+
+    #[test]
+    fn line_grazing_an_end_point_hits_its_circle() {
+        let w = world(&[(1.0, 0.0, 1.0, 1.0)]);
+        // Along y = −0.05 the end (1, 0) is first 0.09 away at x = 1 − √(0.09² − 0.05²).
+        let x = 1.0 - (0.0081f64 - 0.0025).sqrt();
+        assert_contact_at(contact(&w, &line(0.0, -0.05, 2.0, -0.05)), x / 2.0, 1e-8);
+        // Passing 1 µm outside the circle misses; 1 µm inside hits near x = 1.
+        assert_eq!(contact(&w, &line(0.0, -0.090_001, 2.0, -0.090_001)), None);
+        let t = contact(&w, &line(0.0, -0.089_999, 2.0, -0.089_999)).unwrap();
+        let dx = (0.0081f64 - 0.089_999f64.powi(2)).sqrt();
+        assert_contact_at(Some(t), (1.0 - dx) / 2.0, 1e-6);
+    }
+
+    #[test]
+    fn exact_tangency_counts_as_contact() {
+        let w = world(&[(0.0, 0.0, 1.0, 0.0)]);
+        // The centre runs exactly 0.09 above the wall: contact from x = 0 (t = 1/3) on.
+        let t = contact(&w, &line(-1.0, 0.09, 2.0, 0.09)).unwrap();
+        // The 1e-9 m margin is gained √(2·0.09·1e-9) ≈ 1.3e-5 m before x = 0.
+        assert_contact_at(Some(t), 1.0 / 3.0, 1e-5);
+    }
+
+    #[test]
+    fn arc_hits_a_wall() {
+        // Unit circle from (0, −1) counter-clockwise by π.
+        let path = arc(0.0, 0.0, 1.0, -FRAC_PI_2, PI);
+        // Vertical wall x = 1: contact where cos φ = 0.91, first at φ = −acos 0.91.
+        let w = world(&[(1.0, -2.0, 1.0, 2.0)]);
+        let expected = (FRAC_PI_2 - 0.91f64.acos()) / PI;
+        assert_contact_at(contact(&w, &path), expected, 1e-8);
+        // Horizontal wall y = 0.5: contact where sin φ = 0.41.
+        let w = world(&[(-2.0, 0.5, 2.0, 0.5)]);
+        let expected = (FRAC_PI_2 + 0.41f64.asin()) / PI;
+        assert_contact_at(contact(&w, &path), expected, 1e-8);
+    }
+
+    #[test]
+    fn arc_turning_away_before_the_wall_is_clear() {
+        // Start (0, 0) heading +x, turning left on a circle of radius 0.2 around (0, 0.2):
+        // its rightmost point is x = 0.2, so a wall at x = 0.25 is touched where
+        // 0.2·cos φ = 0.16, i.e. after turning π/2 − acos 0.8 ≈ 0.927 rad.
+        let w = world(&[(0.25, -1.0, 0.25, 1.0)]);
+        let turned = FRAC_PI_2 - 0.8f64.acos();
+        assert_eq!(contact(&w, &arc(0.0, 0.2, 0.2, -FRAC_PI_2, 0.9)), None);
+        assert_contact_at(
+            contact(&w, &arc(0.0, 0.2, 0.2, -FRAC_PI_2, 1.0)),
+            turned,
+            1e-8,
+        );
+        // A wall at x = 0.5 is never touched even in full turns, although the tangent
+        // line hits it.
+        let w = world(&[(0.5, -1.0, 0.5, 1.0)]);
+        assert_eq!(
+            contact(&w, &arc(0.0, 0.2, 0.2, -FRAC_PI_2, 3.0 * TAU)),
+            None
+        );
+        assert!(contact(&w, &line(0.0, 0.0, 1.0, 0.0)).is_some());
+    }
+
+    #[test]
+    fn sweeps_beyond_a_full_turn_in_both_directions() {
+        // Unit circle from (1, 0); the wall 0.05 below its bottom is touched where
+        // sin φ = −0.96.
+        let w = world(&[(-0.5, -1.05, 0.5, -1.05)]);
+        let s = 0.96f64.asin();
+        assert_contact_at(
+            contact(&w, &arc(0.0, 0.0, 1.0, 0.0, 3.0 * PI)),
+            (PI + s) / (3.0 * PI),
+            1e-8,
+        );
+        assert_contact_at(
+            contact(&w, &arc(0.0, 0.0, 1.0, 0.0, -3.0 * PI)),
+            s / (3.0 * PI),
+            1e-8,
+        );
+        // Exactly at θ = π: the point (−1, 0) is 0.09 from a wall at x = −1.09.
+        let w = world(&[(-1.09, -0.5, -1.09, 0.5)]);
+        assert_contact_at(contact(&w, &arc(0.0, 0.0, 1.0, 0.0, PI)), 1.0, 1e-4);
+        assert_contact_at(contact(&w, &arc(0.0, 0.0, 1.0, 0.0, 2.0 * PI)), 0.5, 1e-4);
+    }
+
+    #[test]
+    fn start_in_contact_is_time_zero() {
+        let w = world(&[(1.0, -1.0, 1.0, 1.0)]);
+        assert_eq!(contact(&w, &line(0.95, 0.0, 0.0, 0.0)), Some(0.0));
+        assert_eq!(contact(&w, &arc(0.5, 0.0, 0.45, 0.0, 1.0)), Some(0.0));
+        assert_eq!(contact(&w, &Path::Still(Vec2::new(0.95, 0.0))), Some(0.0));
+        assert_eq!(contact(&w, &Path::Still(Vec2::new(0.9, 0.0))), None);
+        assert_eq!(contact(&w, &line(0.5, 0.5, 0.5, 0.5)), None);
+    }
+
+    #[test]
+    fn slanted_walls() {
+        // 45°: the line x − y = 1; along y = 0 the distance is (1 − x)/√2.
+        let w = world(&[(0.0, -1.0, 2.0, 1.0)]);
+        let x = 1.0 - 0.09 * 2f64.sqrt();
+        assert_contact_at(contact(&w, &line(0.0, 0.0, 2.0, 0.0)), x / 2.0, 1e-8);
+        // 17°: the wall through (1.5, 0.3) with direction (cos 17°, sin 17°), ±2 m long.
+        // Along y = 0 the signed distance is (1.5 − x) sin 17° − 0.3 cos 17°.
+        let (s, c) = 17f64.to_radians().sin_cos();
+        let w = world(&[(1.5 - 2.0 * c, 0.3 - 2.0 * s, 1.5 + 2.0 * c, 0.3 + 2.0 * s)]);
+        let x = 1.5 - (0.09 + 0.3 * c) / s;
+        assert!((x - 0.2109).abs() < 1e-3, "hand value {x}");
+        assert_contact_at(contact(&w, &line(0.0, 0.0, 1.0, 0.0)), x, 1e-8);
+        // The same wall met by an arc with the same start tangent curving away from it
+        // (left, up): the contact comes later along the path than on the line.
+        let t = contact(&w, &arc(0.0, 5.0, 5.0, -FRAC_PI_2, 0.2)).unwrap();
+        assert!(t * 5.0 * 0.2 > x, "arc length to contact {}", t);
+    }
+
+    #[test]
+    fn huge_radius_arc_behaves_like_its_line() {
+        // A 1e6 m radius arc leaving (0, 0) along +x for 2 m; sagitta 2e-6 m.
+        let w = world(&[(1.0, -1.0, 1.0, 1.0)]);
+        let r = 1e6;
+        let t = contact(&w, &arc(0.0, r, r, -FRAC_PI_2, 2.0 / r)).unwrap();
+        assert!((t - 0.455).abs() < 1e-8, "{t}");
+        // Tiny sweeps keep their relative accuracy: 1 µm before the contact point.
+        let len = 0.909_999;
+        assert_eq!(contact(&w, &arc(0.0, r, r, -FRAC_PI_2, len / r)), None);
+    }
+
+    #[test]
+    fn overlaps_and_min_distance() {
+        let w = world(&[(0.0, 0.0, 4.0, 0.0), (2.0, 1.0, 3.0, 2.0)]);
+        let mut scratch = QueryScratch::new();
+        assert!(overlaps(&w, Vec2::new(1.0, 0.09), R, &mut scratch));
+        assert!(!overlaps(&w, Vec2::new(1.0, 0.091), R, &mut scratch));
+        // Near the slanted wall's end (2, 1): distance 0.08 along its extension.
+        assert!(overlaps(
+            &w,
+            Vec2::new(2.0 - 0.08 / 2f64.sqrt(), 1.0 - 0.08 / 2f64.sqrt()),
+            R,
+            &mut scratch
+        ));
+        assert!((min_distance(&w, Vec2::new(1.0, 0.3), &mut scratch) - 0.3).abs() < 1e-12);
+        // Far outside the world, the search keeps growing until it finds the walls.
+        let d = min_distance(&w, Vec2::new(-30.0, 40.0), &mut scratch);
+        assert!((d - 50.0).abs() < 1e-9, "{d}");
+        // Midway between the walls: (2.5, 0.75) is 0.75 from y = 0 and
+        // |0.75 − 2.5 + 1|/√2 = 0.53 from x − y = 1.
+        let d = min_distance(&w, Vec2::new(2.5, 0.75), &mut scratch);
+        assert!((d - 0.75 / 2f64.sqrt()).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn arc_box_and_band_hold_the_arc() {
+        for &(start_angle, sweep) in &[
+            (0.3, 0.2),
+            (2.0, -1.99),
+            (-2.5, 1.999),
+            (1.0, 2.0),
+            (0.1, -3.5),
+            (4.0, 7.0),
+        ] {
+            let path = arc(0.4, -0.7, 0.8, start_angle, sweep);
+            let (sweep_local, bounds) = Sweep::new(&path).unwrap();
+            let b = bounds.inflated(1e-12);
+            for i in 0..=1000 {
+                let p = path.point_at(i as f64 / 1000.0);
+                assert!(b.contains(p), "sweep {sweep}: {p:?} outside {b:?}");
+                let off = sweep_local.normal.dot(p - sweep_local.p0);
+                assert!(
+                    off >= -1e-12 && off <= sweep_local.band + 1e-12,
+                    "band {off}"
+                );
+            }
+            assert!(sweep_local.p0.dist(path.start()) < 1e-15);
+        }
+        // Short arcs get a box not much larger than the arc: a 0.2 rad turn of radius 0.8
+        // spans 0.8·sin 0.2 ≈ 0.159 m along its start tangent.
+        let (_, b) = Sweep::new(&arc(0.0, 0.0, 0.8, 0.0, 0.2)).unwrap();
+        assert!(b.height() < 0.17 && b.width() < 0.02, "{b:?}");
+    }
+
+    #[test]
+    fn pseudo_angle_is_monotone_over_the_turn() {
+        let mut last = -1.0;
+        for i in 0..=720 {
+            let theta = i as f64 / 720.0 * (TAU - 1e-9);
+            let k = pseudo_angle((0.5 * theta).tan());
+            assert!(k >= last, "θ = {theta}");
+            last = k;
+        }
+        assert_eq!(pseudo_angle(f64::INFINITY), 1.0);
+        assert_eq!(pseudo_angle(f64::NEG_INFINITY), 1.0);
+        assert!(pseudo_angle(f64::NAN).is_nan());
+    }
+
+    // --- brute-force reference --------------------------------------------------------
+
+    const SAMPLES: usize = 20_000;
+
+    fn clearance(walls: &[Segment], p: Vec2) -> f64 {
+        walls
+            .iter()
+            .map(|s| s.distance_to(p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn wall_strategy() -> impl Strategy<Value = Segment> {
+        (-1.0..1.0f64, -1.0..1.0f64, 0.0..TAU, 0.05..2.0f64).prop_map(|(x, y, a, len)| {
+            let c = Vec2::new(x, y);
+            let d = Vec2::from_angle(a) * (0.5 * len);
+            Segment::new(c - d, c + d)
+        })
+    }
+
+    fn path_strategy() -> impl Strategy<Value = Path> {
+        let start = (-2.5..2.5f64, -2.5..2.5f64);
+        let line = (start.clone(), 0.0..TAU, 0.001..6.0f64).prop_map(|((x, y), a, len)| {
+            let from = Vec2::new(x, y);
+            Path::Line {
+                from,
+                to: from + Vec2::from_angle(a) * len,
+            }
+        });
+        let arc = (start, -2.0..1.0f64, 0.0..TAU, -1.2 * TAU..1.2 * TAU).prop_map(
+            |((x, y), log_r, a, sweep)| Path::Arc {
+                centre: Vec2::new(x, y),
+                radius: 10f64.powf(log_r),
+                start_angle: a,
+                sweep,
+            },
+        );
+        prop_oneof![line, arc]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(1000))]
+
+        #[test]
+        fn no_tunnelling(walls in prop::collection::vec(wall_strategy(), 1..4), path in path_strategy()) {
+            prop_assume!(clearance(&walls, path.start()) > R + 1e-3);
+            let w = World::new(walls.clone()).unwrap();
+            let got = first_contact(&w, &path, R, &mut QueryScratch::new());
+            let first_sample = (0..=SAMPLES)
+                .map(|i| i as f64 / SAMPLES as f64)
+                .find(|&t| clearance(&walls, path.point_at(t)) <= R);
+            if let Some(ts) = first_sample {
+                let t = got.expect("the reference touches a wall; first_contact missed it");
+                prop_assert!(t <= ts + 1e-12, "contact at {} after sample {}", t, ts);
+            }
+            if let Some(t) = got {
+                prop_assert!((0.0..=1.0).contains(&t));
+                let d = clearance(&walls, path.point_at(t));
+                prop_assert!(d <= R + 1e-7, "no wall at the contact: clearance {}", d);
+                let early = (0..=SAMPLES)
+                    .map(|i| i as f64 / SAMPLES as f64)
+                    .take_while(|&s| s < t - 1e-12)
+                    .find(|&s| clearance(&walls, path.point_at(s)) <= R);
+                prop_assert!(early.is_none(), "sample {:?} in contact before {}", early, t);
+            }
+        }
+
+        #[test]
+        fn huge_radius_arc_agrees_with_its_line(
+            wall in wall_strategy(),
+            x in -2.5..2.5f64, y in -2.5..2.5f64, heading in 0.0..TAU,
+            len in 0.01..3.0f64, left in any::<bool>(),
+        ) {
+            let from = Vec2::new(x, y);
+            prop_assume!(wall.distance_to(from) > R + 1e-3);
+            let w = World::new(vec![wall]).unwrap();
+            let big = 1e7;
+            let dir = Vec2::from_angle(heading);
+            // Circle through `from` tangent to `dir`, turning left or right.
+            let side = if left { dir.perp() } else { -dir.perp() };
+            let centre = from + side * big;
+            let out = from - centre;
+            let arc = Path::Arc {
+                centre,
+                radius: big,
+                start_angle: out.y.atan2(out.x),
+                sweep: if left { len / big } else { -len / big },
+            };
+            let line = Path::Line { from, to: from + dir * len };
+            // The two paths stay within len²/(2·1e7) + rounding < 1e-6 m of each other at
+            // equal fractions, so each touches at radius r before the other does at r − δ.
+            let delta = 1e-6;
+            let mut s = QueryScratch::new();
+            let (ta, tl) = (first_contact(&w, &arc, R, &mut s), first_contact(&w, &line, R, &mut s));
+            if let Some(tl_inner) = first_contact(&w, &line, R - delta, &mut s) {
+                prop_assert!(ta.is_some_and(|t| t <= tl_inner + 1e-9), "arc {:?} line {}", ta, tl_inner);
+            }
+            if let Some(ta_inner) = first_contact(&w, &arc, R - delta, &mut s) {
+                prop_assert!(tl.is_some_and(|t| t <= ta_inner + 1e-9), "line {:?} arc {}", tl, ta_inner);
+            }
+        }
+    }
+}
+#[cfg(test)]
+mod tmp_timing {
+    use super::*;
+    use crate::rng::stream;
+    use rand::Rng;
+    use std::hint::black_box;
+    #[test]
+    #[ignore]
+    fn timing() {
+        let mut rng = stream(7, &[0]);
+        let (w, h) = (8.0, 4.0);
+        let (cw, ch) = (w / 7.0, h / 7.0);
+        let v = |x: f64, y: f64| Vec2::new(x, y);
+        let mut walls = vec![
+            Segment::new(v(0.0, 0.0), v(w, 0.0)), Segment::new(v(w, 0.0), v(w, h)),
+            Segment::new(v(w, h), v(0.0, h)), Segment::new(v(0.0, h), v(0.0, 0.0)),
+        ];
+        for k in 1..7 { for j in 0..7 { let (k, j) = (k as f64, j as f64);
+            if rng.random::<f64>() < 0.5 { walls.push(Segment::new(v(k * cw, j * ch), v(k * cw, (j + 1.0) * ch))); }
+            if rng.random::<f64>() < 0.5 { walls.push(Segment::new(v(j * cw, k * ch), v((j + 1.0) * cw, k * ch))); }
+        }}
+        let world = World::new(walls).unwrap();
+        let mut starts = vec![];
+        while starts.len() < 4096 {
+            let p = v(rng.random_range(0.0..8.0), rng.random_range(0.0..4.0));
+            if world.clearance(p) > 0.14 { starts.push((p, rng.random_range(-3.14..3.14))); }
+        }
+        let lines: Vec<Path> = starts.iter().map(|&(p, a)| Path::Line { from: p, to: p + Vec2::from_angle(a) * 0.19 }).collect();
+        let arcs: Vec<Path> = starts.iter().map(|&(p, a)| {
+            let rr: f64 = rng.random_range(0.1..1.0);
+            let out = Vec2::from_angle(a);
+            Path::Arc { centre: p - out * rr, radius: rr, start_angle: a, sweep: 0.19 / rr }
+        }).collect();
+        let mut s = QueryScratch::new();
+        let mut time = |name: &str, f: &mut dyn FnMut(usize, &mut QueryScratch) -> bool| {
+            let mut best = f64::INFINITY;
+            for _ in 0..200 {
+                let t0 = std::time::Instant::now();
+                let mut c = 0;
+                for i in 0..4096 { c += f(i, &mut s) as usize; }
+                black_box(c);
+                best = best.min(t0.elapsed().as_secs_f64() / 4096.0 * 1e9);
+            }
+            eprintln!("{name}: {best:.1} ns (min batch)");
+        };
+        time("line", &mut |i, s| first_contact(&world, black_box(&lines[i]), 0.09, s).is_some());
+        time("arc", &mut |i, s| first_contact(&world, black_box(&arcs[i]), 0.09, s).is_some());
+        time("overlaps", &mut |i, s| overlaps(&world, black_box(starts[i].0), 0.09, s));
+        time("candidates", &mut |i, s| { let p = black_box(starts[i].0); !world.candidates(&Aabb::new(p, p).inflated(0.09), s).is_empty() });
+        time("sincos", &mut |i, _| black_box(starts[i].1).sin_cos().0 > 0.0);
+    }
+}

@@ -1,0 +1,125 @@
+//! Configuration errors and range checks shared by every configuration struct.
+//!
+//! Each configuration struct of the simulator (see [`crate::env::SimConfig`]) derives serde
+//! with unknown fields rejected, has a `Default` that is the paper's setting (each default
+//! stated in its doc comment) and a `validate` method that returns a [`ConfigError`] naming
+//! the offending field and the allowed range.
+
+use std::path::Path;
+use thiserror::Error;
+
+/// An invalid or unreadable configuration.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ConfigError {
+    /// A field holds a value outside what is allowed.
+    #[error("invalid value for `{field}`: {message}")]
+    Invalid {
+        /// Dotted path of the field, for example `robot.axle_track`.
+        field: String,
+        /// What is allowed, and what was given.
+        message: String,
+    },
+    /// The configuration file could not be read.
+    #[error("cannot read config file {path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The configuration file is not valid TOML for this configuration.
+    #[error("config file {path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message (names the unknown or mistyped field and its line).
+        message: String,
+    },
+}
+
+impl ConfigError {
+    /// An [`ConfigError::Invalid`] for `field`.
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ConfigError::Invalid {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    /// The same error with `prefix.` prepended to the field path (for nested structs).
+    pub fn within(self, prefix: &str) -> Self {
+        match self {
+            ConfigError::Invalid { field, message } => ConfigError::Invalid {
+                field: format!("{prefix}.{field}"),
+                message,
+            },
+            other => other,
+        }
+    }
+}
+
+/// Checks `lo ≤ value ≤ hi` (and that the value is finite).
+pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            format!("must be a number in [{lo}, {hi}], got {value}"),
+        ))
+    }
+}
+
+/// Checks `value > lo` and `value ≤ hi` (and that the value is finite).
+pub fn check_positive(field: &str, value: f64, hi: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 && value <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            format!("must be a number in (0, {hi}], got {value}"),
+        ))
+    }
+}
+
+/// Checks an integer `lo ≤ value ≤ hi`.
+pub fn check_int(field: &str, value: i64, lo: i64, hi: i64) -> Result<(), ConfigError> {
+    if value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            format!("must be an integer in [{lo}, {hi}], got {value}"),
+        ))
+    }
+}
+
+/// Reads a TOML file into a configuration struct (unknown fields are rejected by the struct).
+pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        path: shown.clone(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        path: shown,
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_checks_name_the_field() {
+        assert!(check_range("a.b", 0.5, 0.0, 1.0).is_ok());
+        let e = check_range("a.b", 2.0, 0.0, 1.0).unwrap_err();
+        assert!(e.to_string().contains("`a.b`"), "{e}");
+        assert!(check_range("x", f64::NAN, 0.0, 1.0).is_err());
+        assert!(check_positive("x", 0.0, 1.0).is_err());
+        assert!(check_int("n", 0, 1, 5).is_err());
+        let nested = check_int("n", 9, 1, 5).unwrap_err().within("episode");
+        assert!(nested.to_string().contains("`episode.n`"));
+    }
+}

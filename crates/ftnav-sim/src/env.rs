@@ -1,0 +1,732 @@
+//! The task environment in the Gymnasium shape: `reset(seed)` and `step(action)`.
+//!
+//! - **Action**: a [`WheelCommand`] in integer motor units, held for one policy step
+//!   ([`EpisodeConfig::step_seconds`], 4 s by default).
+//! - **Observation**: the three ultrasonic readings normalised to [0, 1] (range / max range,
+//!   after noise and faults), their change since the previous reading, the encoders
+//!   (measured wheel speeds of the last move), the compass heading and the working-sensor
+//!   mask ξ. Sensor order everywhere: right, front, left (u1, u2, u3).
+//! - **Reward** (SPEC §5): rf × Σλ, where rf is 1 iff the command drives forwards within
+//!   `v_err` of straight and above `v_min` on both wheels, and Σλ is the number of cells of
+//!   the 8 × 4 coverage grid visited so far (along the path). A step ending in a collision
+//!   earns nothing.
+//! - **Episode end**: terminated on collision (the footprint touches a wall, tested exactly
+//!   along the swept path); truncated after [`EpisodeConfig::max_steps`] policy steps.
+//!
+//! [`Env::perceive`] makes an unrewarded move followed by a reading that does not count as
+//! a policy step — the fault-tolerant policy's perception moves use it, in the same
+//! simulator.
+
+use crate::collision::first_contact;
+use crate::config::{check_int, check_range, load_toml, ConfigError};
+use crate::coverage::CoverageGrid;
+use crate::faults::FaultSpec;
+use crate::geom::Pose;
+use crate::rng::{derive_seed, SimRng};
+use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotConfig, RobotState, WheelCommand};
+use crate::sensor::{true_ranges, SensorConfig};
+use crate::world::maze::MazeConfig;
+use crate::world::start::{sample_start_pose, StartError};
+use crate::world::{arena::MapError, arena::WorldSpec, QueryScratch, World};
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::path::Path as FsPath;
+use std::sync::Arc;
+use thiserror::Error;
+
+/// Stream tags of the per-episode random streams (see [`crate::rng`]).
+mod tags {
+    pub const MAZE: u64 = 1;
+    pub const START: u64 = 2;
+    pub const MOTION: u64 = 3;
+    pub const SENSOR: u64 = 4;
+    pub const COMPASS: u64 = 5;
+    pub const FAULT: u64 = 6;
+}
+
+/// Length of an episode and of its steps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EpisodeConfig {
+    /// Policy steps per episode. Default 60.
+    pub max_steps: u32,
+    /// Duration of one policy step, seconds. Default 4 (the simple policy's t_mov; the
+    /// Braitenberg vehicle uses 1 s and 240 steps).
+    pub step_seconds: f64,
+    /// Extra clearance of a random start pose beyond the robot radius, metres. Default 0.05.
+    pub start_margin: f64,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            max_steps: 60,
+            step_seconds: 4.0,
+            start_margin: crate::world::start::DEFAULT_START_MARGIN,
+        }
+    }
+}
+
+impl EpisodeConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_int("max_steps", self.max_steps.into(), 1, 1_000_000)?;
+        check_range("step_seconds", self.step_seconds, 1e-3, 3600.0)?;
+        check_range("start_margin", self.start_margin, 0.0, 10.0)
+    }
+}
+
+/// The reward of SPEC §5 and the coverage grids.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// Both wheels must exceed this speed (motor units) for a rewarded step. Default 5.
+    pub v_min: i32,
+    /// The wheels may differ by less than this (motor units). Default 20.
+    pub v_err: i32,
+    /// Columns of the reward coverage grid λ. Default 8 (1 m cells over 8 m).
+    pub grid_cols: usize,
+    /// Rows of the reward coverage grid λ. Default 4.
+    pub grid_rows: usize,
+    /// Columns of the coverage map used in figures. Default 80 (10 cm cells).
+    pub map_cols: usize,
+    /// Rows of the coverage map used in figures. Default 40.
+    pub map_rows: usize,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            v_min: 5,
+            v_err: 20,
+            grid_cols: 8,
+            grid_rows: 4,
+            map_cols: 80,
+            map_rows: 40,
+        }
+    }
+}
+
+impl RewardConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_int("v_min", self.v_min.into(), -10_000, 10_000)?;
+        check_int("v_err", self.v_err.into(), 0, 20_000)?;
+        check_int("grid_cols", self.grid_cols as i64, 1, 10_000)?;
+        check_int("grid_rows", self.grid_rows as i64, 1, 10_000)?;
+        check_int("map_cols", self.map_cols as i64, 1, 10_000)?;
+        check_int("map_rows", self.map_rows as i64, 1, 10_000)
+    }
+
+    /// rf of SPEC §5: 1 iff vl·vr > 0, vr > 0, |vr − vl| < v_err, vl > v_min and vr > v_min.
+    #[inline]
+    pub fn forward_factor(&self, cmd: WheelCommand) -> f64 {
+        let (vl, vr) = (cmd.left, cmd.right);
+        let ok = vl * vr > 0
+            && vr > 0
+            && (vr - vl).abs() < self.v_err
+            && vl > self.v_min
+            && vr > self.v_min;
+        if ok {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The whole simulator configuration; `Default` is the paper's setting.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Which world episodes run in. Default: a fresh perfect maze per episode.
+    pub world: WorldSpec,
+    /// Maze geometry. Default 7 × 7 cells over 8 m × 4 m.
+    pub maze: MazeConfig,
+    /// The robot.
+    pub robot: RobotConfig,
+    /// The ultrasonic sensors.
+    pub sensors: SensorConfig,
+    /// Episode length.
+    pub episode: EpisodeConfig,
+    /// Reward and coverage grids.
+    pub reward: RewardConfig,
+}
+
+impl SimConfig {
+    /// Checks every field; the error names the field (dotted path) and the allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.maze.validate().map_err(|e| e.within("maze"))?;
+        self.robot.validate().map_err(|e| e.within("robot"))?;
+        self.sensors.validate().map_err(|e| e.within("sensors"))?;
+        self.episode.validate().map_err(|e| e.within("episode"))?;
+        self.reward.validate().map_err(|e| e.within("reward"))
+    }
+
+    /// Loads a configuration from a TOML file (missing fields take their defaults, unknown
+    /// fields are rejected) and validates it.
+    pub fn from_toml_file(path: &FsPath) -> Result<Self, ConfigError> {
+        let cfg: SimConfig = load_toml(path)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+}
+
+/// Errors of the environment.
+#[derive(Debug, Error)]
+pub enum EnvError {
+    /// The configuration is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The world could not be built.
+    #[error(transparent)]
+    Map(#[from] MapError),
+    /// No collision-free start pose was found.
+    #[error(transparent)]
+    Start(#[from] StartError),
+    /// A given start pose touches a wall.
+    #[error("the start pose ({x:.3}, {y:.3}) is in contact with a wall")]
+    StartInContact {
+        /// x of the pose.
+        x: f64,
+        /// y of the pose.
+        y: f64,
+    },
+}
+
+/// How to start an episode.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ResetOptions {
+    /// Master seed of the episode: start pose, noise and (unless `maze_seed` is set) the maze.
+    pub seed: u64,
+    /// Seed of the maze; `None` draws a fresh maze from `seed`.
+    pub maze_seed: Option<u64>,
+    /// Start pose; `None` samples a collision-free pose (or takes the world's fixed start).
+    pub start: Option<Pose>,
+    /// Faults of the episode.
+    pub faults: FaultSpec,
+}
+
+impl ResetOptions {
+    /// A healthy episode with everything drawn from `seed`.
+    pub fn from_seed(seed: u64) -> Self {
+        ResetOptions {
+            seed,
+            maze_seed: None,
+            start: None,
+            faults: FaultSpec::healthy(),
+        }
+    }
+}
+
+/// What the policy sees.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Readings normalised to [0, 1] (range / max range): right, front, left.
+    pub ranges: [f64; 3],
+    /// Change of each normalised reading since the previous reading (0 at the first).
+    pub range_deltas: [f64; 3],
+    /// Measured mean wheel speeds of the last move (left, right), integer motor units.
+    pub encoders: [i32; 2],
+    /// Compass heading, radians in (−π, π].
+    pub compass: f64,
+    /// Working-sensor mask ξ (right, front, left): false for a dead sensor.
+    pub working: [bool; 3],
+}
+
+/// Diagnostics of a step (not for the policy).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Info {
+    /// True pose after the move.
+    pub pose: Pose,
+    /// Policy steps completed.
+    pub step: u32,
+    /// Simulated time since the reset, seconds.
+    pub elapsed: f64,
+    /// Distance travelled by the centre since the reset, metres.
+    pub distance: f64,
+    /// Cells of the reward grid visited so far (Σλ).
+    pub coverage_cells: u32,
+    /// Readings in metres after noise and faults (right, front, left).
+    pub readings: [f64; 3],
+    /// True ranges in metres (right, front, left).
+    pub true_ranges: [f64; 3],
+    /// Whether this move ended in a collision.
+    pub collided: bool,
+}
+
+/// The result of a step, in Gymnasium's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Observation after the move.
+    pub observation: Observation,
+    /// Reward of the step (0 for perception moves and colliding steps).
+    pub reward: f64,
+    /// The episode ended in a collision.
+    pub terminated: bool,
+    /// The episode reached its step limit.
+    pub truncated: bool,
+    /// Diagnostics.
+    pub info: Info,
+}
+
+impl Step {
+    /// Whether the episode is over.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// Per-episode random streams.
+#[derive(Clone, Debug)]
+struct Streams {
+    motion: SimRng,
+    sensor: SimRng,
+    compass: SimRng,
+    fault: SimRng,
+}
+
+impl Streams {
+    fn new(seed: u64) -> Self {
+        let s = |tag| SimRng::seed_from_u64(derive_seed(seed, &[tag]));
+        Streams {
+            motion: s(tags::MOTION),
+            sensor: s(tags::SENSOR),
+            compass: s(tags::COMPASS),
+            fault: s(tags::FAULT),
+        }
+    }
+}
+
+/// The task environment: one robot in one world.
+///
+/// Not `Sync` by design: each thread owns its environments; worlds are shared through
+/// [`Arc`] when they are fixed.
+#[derive(Clone, Debug)]
+pub struct Env {
+    cfg: SimConfig,
+    world: Arc<World>,
+    world_seed: Option<u64>,
+    pinned: bool,
+    scratch: QueryScratch,
+    state: RobotState,
+    faults: FaultSpec,
+    streams: Streams,
+    step: u32,
+    elapsed: f64,
+    distance: f64,
+    coverage: CoverageGrid,
+    map: Option<CoverageGrid>,
+    last_ranges: [f64; 3],
+    last: Step,
+    done: bool,
+    trace: Option<Vec<Pose>>,
+}
+
+impl Env {
+    /// An environment with a validated configuration. The first world is built from seed 0;
+    /// call [`Env::reset`] before stepping.
+    pub fn new(cfg: SimConfig) -> Result<Self, EnvError> {
+        cfg.validate()?;
+        let world = Arc::new(cfg.world.build(&cfg.maze, 0)?);
+        let bounds = world.bounds();
+        let coverage = CoverageGrid::new(bounds, cfg.reward.grid_cols, cfg.reward.grid_rows);
+        let zero_step = Step {
+            observation: Observation::default(),
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            info: Info::default(),
+        };
+        Ok(Env {
+            world,
+            world_seed: Some(0),
+            pinned: false,
+            scratch: QueryScratch::new(),
+            state: RobotState::default(),
+            faults: FaultSpec::healthy(),
+            streams: Streams::new(0),
+            step: 0,
+            elapsed: 0.0,
+            distance: 0.0,
+            coverage,
+            map: None,
+            last_ranges: [1.0; 3],
+            last: zero_step,
+            done: true,
+            trace: None,
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.cfg
+    }
+
+    /// The current world.
+    pub fn world(&self) -> &Arc<World> {
+        &self.world
+    }
+
+    /// Uses `world` for all following episodes (whatever the configured world spec and the
+    /// reset's maze seed), for example one fixed test maze shared by many environments.
+    pub fn set_world(&mut self, world: Arc<World>) {
+        self.world = world;
+        self.world_seed = None;
+        self.pinned = true;
+        self.coverage.reset(self.world.bounds());
+        if let Some(m) = &mut self.map {
+            m.reset(self.world.bounds());
+        }
+    }
+
+    /// Turns the fine coverage map (for figures) on or off; off by default (training
+    /// does not need it).
+    pub fn set_record_map(&mut self, on: bool) {
+        self.map = on.then(|| {
+            CoverageGrid::new(
+                self.world.bounds(),
+                self.cfg.reward.map_cols,
+                self.cfg.reward.map_rows,
+            )
+        });
+    }
+
+    /// Turns recording of the pose at every integration piece on or off (for trajectory
+    /// figures); off by default.
+    pub fn set_record_trace(&mut self, on: bool) {
+        self.trace = on.then(Vec::new);
+    }
+
+    /// The fine coverage map of the current episode, if recorded.
+    pub fn coverage_map(&self) -> Option<&CoverageGrid> {
+        self.map.as_ref()
+    }
+
+    /// The reward coverage grid λ of the current episode.
+    pub fn coverage(&self) -> &CoverageGrid {
+        &self.coverage
+    }
+
+    /// The recorded poses of the current episode, if recording.
+    pub fn trace(&self) -> Option<&[Pose]> {
+        self.trace.as_deref()
+    }
+
+    /// The robot's true state.
+    pub fn state(&self) -> &RobotState {
+        &self.state
+    }
+
+    /// The faults of the current episode.
+    pub fn faults(&self) -> &FaultSpec {
+        &self.faults
+    }
+
+    /// Policy steps completed in this episode.
+    pub fn steps(&self) -> u32 {
+        self.step
+    }
+
+    /// The most recent step (or the reset's observation as a step with reward 0).
+    pub fn last_step(&self) -> &Step {
+        &self.last
+    }
+
+    /// Starts a healthy episode drawn entirely from `seed` (maze, start pose, noise).
+    pub fn reset(&mut self, seed: u64) -> Result<Observation, EnvError> {
+        self.reset_with(&ResetOptions::from_seed(seed))
+    }
+
+    /// Starts an episode.
+    pub fn reset_with(&mut self, opts: &ResetOptions) -> Result<Observation, EnvError> {
+        if !self.pinned && self.cfg.world.is_maze() {
+            let maze_seed = opts
+                .maze_seed
+                .unwrap_or_else(|| derive_seed(opts.seed, &[tags::MAZE]));
+            if self.world_seed != Some(maze_seed) {
+                self.world = Arc::new(self.cfg.world.build(&self.cfg.maze, maze_seed)?);
+                self.world_seed = Some(maze_seed);
+            }
+        }
+        let clearance = self.cfg.robot.radius + self.cfg.episode.start_margin;
+        let pose = match opts.start.or_else(|| self.cfg.world.fixed_start()) {
+            Some(p) => {
+                if crate::collision::overlaps(
+                    &self.world,
+                    p.position(),
+                    self.cfg.robot.radius,
+                    &mut self.scratch,
+                ) {
+                    return Err(EnvError::StartInContact { x: p.x, y: p.y });
+                }
+                p
+            }
+            None => {
+                let mut rng = SimRng::seed_from_u64(derive_seed(opts.seed, &[tags::START]));
+                sample_start_pose(&self.world, clearance, &mut rng)?
+            }
+        };
+        self.state = RobotState {
+            pose,
+            wheel_speeds: [0.0, 0.0],
+        };
+        self.faults = opts.faults.clone();
+        self.streams = Streams::new(opts.seed);
+        self.step = 0;
+        self.elapsed = 0.0;
+        self.distance = 0.0;
+        self.done = false;
+        let bounds = self.world.bounds();
+        self.coverage.reset(bounds);
+        self.coverage.mark_point(pose.position());
+        if let Some(m) = &mut self.map {
+            m.reset(bounds);
+            m.mark_point(pose.position());
+        }
+        if let Some(t) = &mut self.trace {
+            t.clear();
+            t.push(pose);
+        }
+        self.last_ranges = [0.0; 3];
+        let (observation, info) = self.observe([0, 0], false, true);
+        self.last = Step {
+            observation,
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            info,
+        };
+        Ok(observation)
+    }
+
+    /// One policy step: hold `cmd` (clamped to the motor range) for
+    /// [`EpisodeConfig::step_seconds`], then read the sensors and score the step.
+    pub fn step(&mut self, cmd: WheelCommand) -> Step {
+        let seconds = self.cfg.episode.step_seconds;
+        self.step_for(cmd, seconds)
+    }
+
+    /// One policy step of a given duration (the policy's own step length).
+    pub fn step_for(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
+        if self.done {
+            return self.last;
+        }
+        let cmd = cmd.clamped(self.cfg.robot.max_command);
+        let collided = self.advance(cmd, seconds);
+        self.step += 1;
+        let reward = if collided {
+            0.0
+        } else {
+            self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells())
+        };
+        self.finish(reward, collided, true)
+    }
+
+    /// An unrewarded move followed by a reading that does not count as a policy step
+    /// (perception moves). A collision ends the episode as in [`Env::step`].
+    pub fn perceive(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
+        if self.done {
+            return self.last;
+        }
+        let cmd = cmd.clamped(self.cfg.robot.max_command);
+        let collided = self.advance(cmd, seconds);
+        self.finish(0.0, collided, false)
+    }
+
+    fn finish(&mut self, reward: f64, collided: bool, policy_step: bool) -> Step {
+        let encoders = self.last.observation.encoders;
+        let (observation, info) = self.observe(encoders, collided, false);
+        let truncated = policy_step && !collided && self.step >= self.cfg.episode.max_steps;
+        self.done = collided || truncated;
+        self.last = Step {
+            observation,
+            reward,
+            terminated: collided,
+            truncated,
+            info,
+        };
+        self.last
+    }
+
+    /// Moves the robot for `seconds` with `cmd`; returns whether it collided. Updates the
+    /// pose, wheel speeds, encoders, distance and coverage.
+    fn advance(&mut self, cmd: WheelCommand, seconds: f64) -> bool {
+        let active = self.faults.active_at(self.step);
+        let gains = if active {
+            self.faults.motor_gains
+        } else {
+            [1.0, 1.0]
+        };
+        let robot = &self.cfg.robot;
+        let plan = MovePlan::new(robot, cmd, gains, seconds, &mut self.streams.motion);
+        let world = &*self.world;
+        let scratch = &mut self.scratch;
+        let coverage = &mut self.coverage;
+        let map = &mut self.map;
+        let trace = &mut self.trace;
+        let mut pose = self.state.pose;
+        let mut collided = false;
+        let mut distance = 0.0;
+        let mut wheel_dist = [0.0f64; 2];
+        let mut moved_time = 0.0;
+        let end_speeds = lag_pieces(
+            &robot.motor,
+            robot.axle_track,
+            self.state.wheel_speeds,
+            &plan,
+            |piece| {
+                let (path, end) = arc_motion(&pose, piece.speeds, robot.axle_track, piece.duration);
+                let (path, end, dt) = match first_contact(world, &path, robot.radius, scratch) {
+                    Some(t) => {
+                        collided = true;
+                        let dt = piece.duration * t;
+                        let (p, e) = arc_motion(&pose, piece.speeds, robot.axle_track, dt);
+                        (p, e, dt)
+                    }
+                    None => (path, end, piece.duration),
+                };
+                distance += path.length();
+                wheel_dist[0] += piece.speeds[0] * dt;
+                wheel_dist[1] += piece.speeds[1] * dt;
+                moved_time += dt;
+                let (from, to) = (pose.position(), end.position());
+                coverage.mark_arc(&path, from, to);
+                if let Some(m) = map {
+                    m.mark_arc(&path, from, to);
+                }
+                pose = end;
+                if let Some(t) = trace {
+                    t.push(pose);
+                }
+                !collided
+            },
+        );
+        if !collided {
+            pose.theta = crate::geom::wrap_angle(pose.theta + plan.final_rotation);
+        }
+        self.state.pose = pose;
+        self.state.wheel_speeds = if collided { [0.0, 0.0] } else { end_speeds };
+        self.distance += distance;
+        self.elapsed += moved_time;
+        let per_unit = robot.speed_per_unit;
+        let enc = |d: f64| {
+            if moved_time > 0.0 {
+                (d / moved_time / per_unit).round() as i32
+            } else {
+                0
+            }
+        };
+        self.last.observation.encoders = [enc(wheel_dist[0]), enc(wheel_dist[1])];
+        collided
+    }
+
+    /// Reads the sensors and compass at the current pose.
+    fn observe(&mut self, encoders: [i32; 2], collided: bool, first: bool) -> (Observation, Info) {
+        let sensors = &self.cfg.sensors;
+        let max = sensors.max_range;
+        let pose = self.state.pose;
+        let truth = true_ranges(
+            &self.world,
+            &pose,
+            sensors,
+            self.cfg.robot.radius,
+            &mut self.scratch,
+        );
+        let active = self.faults.active_at(self.step);
+        let mut readings = [0.0; 3];
+        let mut ranges = [0.0; 3];
+        let mut deltas = [0.0; 3];
+        for i in 0..3 {
+            let mut r = sensors
+                .noise
+                .sample(truth[i], max, &mut self.streams.sensor);
+            if active {
+                r = self.faults.sensors[i].apply(r, max, &mut self.streams.fault);
+            }
+            readings[i] = r;
+            ranges[i] = r / max;
+            deltas[i] = if first {
+                0.0
+            } else {
+                ranges[i] - self.last_ranges[i]
+            };
+        }
+        self.last_ranges = ranges;
+        let compass = self
+            .cfg
+            .robot
+            .compass
+            .read(pose.theta, &mut self.streams.compass);
+        let observation = Observation {
+            ranges,
+            range_deltas: deltas,
+            encoders,
+            compass,
+            working: self.faults.working_at(self.step),
+        };
+        let info = Info {
+            pose,
+            step: self.step,
+            elapsed: self.elapsed,
+            distance: self.distance,
+            coverage_cells: self.coverage.visited_cells(),
+            readings,
+            true_ranges: truth,
+            collided,
+        };
+        (observation, info)
+    }
+}
+
+/// The outcome of one finished episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Policy steps completed without collision.
+    pub steps_survived: u32,
+    /// Whether the episode ended in a collision.
+    pub collided: bool,
+    /// Sum of the step rewards.
+    pub episode_return: f64,
+    /// Distance travelled by the centre, metres.
+    pub distance: f64,
+    /// Cells of the reward grid visited.
+    pub coverage_cells: u32,
+    /// Simulated seconds.
+    pub elapsed: f64,
+}
+
+impl Env {
+    /// Runs one episode to its end with a policy given as a closure
+    /// (observation → command), one [`Env::step`] per call.
+    pub fn rollout(
+        &mut self,
+        opts: &ResetOptions,
+        mut policy: impl FnMut(&Observation) -> WheelCommand,
+    ) -> Result<EpisodeSummary, EnvError> {
+        let mut obs = self.reset_with(opts)?;
+        let mut ret = 0.0;
+        loop {
+            let s = self.step(policy(&obs));
+            ret += s.reward;
+            obs = s.observation;
+            if s.done() {
+                return Ok(self.summary(ret));
+            }
+        }
+    }
+
+    /// The summary of the current episode so far, given its accumulated return.
+    pub fn summary(&self, episode_return: f64) -> EpisodeSummary {
+        let collided = self.last.terminated;
+        EpisodeSummary {
+            steps_survived: if collided { self.step - 1 } else { self.step },
+            collided,
+            episode_return,
+            distance: self.distance,
+            coverage_cells: self.coverage.visited_cells(),
+            elapsed: self.elapsed,
+        }
+    }
+}

@@ -1,0 +1,39 @@
+//! # ftnav-sim
+//!
+//! An exact, fast and deterministic 2D simulator of a small differential-drive robot with
+//! three ultrasonic range sensors, and the obstacle-avoidance / coverage task around it.
+//!
+//! Which module holds what:
+//!
+//! | module | contents |
+//! |---|---|
+//! | [`geom`] | points, segments, boxes, poses |
+//! | [`world`] | walls with a grid broadphase; perfect mazes; arenas; map files; start poses |
+//! | [`collision`] | exact swept-circle tests of the robot footprint along lines and arcs |
+//! | [`sensor`] | exact ultrasonic cone ranges and the beam noise model |
+//! | [`robot`] | differential-drive kinematics, motor lag and noise, encoders, compass |
+//! | [`faults`] | sensor and motor faults, and the named working-sensor masks |
+//! | [`coverage`] | coverage grids updated along the robot's path |
+//! | [`env`] | the task environment (`reset` / `step`), its configuration and reward |
+//! | [`config`] | configuration errors and validation helpers |
+//! | [`rng`] | seeded random streams |
+//! | [`workload`] | reference workloads for speed measurements |
+//!
+//! The crate has no command-line, plotting or progress-bar dependencies, so that bindings
+//! and embedded exports can use it alone.
+
+pub mod collision;
+pub mod config;
+pub mod coverage;
+pub mod env;
+pub mod faults;
+pub mod geom;
+pub mod rng;
+pub mod robot;
+pub mod sensor;
+pub mod workload;
+pub mod world;
+
+pub use config::ConfigError;
+pub use geom::{Aabb, Pose, Segment, Vec2};
+pub use world::World;
