@@ -7,7 +7,9 @@
 //! | [`policy`] | the [`policy::Policy`] trait and the built-in policies (Braitenberg, ...) |
 //! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
+//! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
 
 pub mod cmaes;
 pub mod eval;
 pub mod policy;
+pub mod train;

@@ -337,7 +337,7 @@ impl Sweep {
         let dt = wall.dir.dot(self.tangent);
         let dn = wall.dir.dot(self.normal);
         for h in [r, -r] {
-            // m·(p(u) − a) = h  ⇔  (κ/2)(b + κg/2)·u² + a·u + g = 0,  g = offset − h.
+            // normal·(p(u) − wall a) = h  ⇔  (κ/2)(b + κg/2)·u² + a·u + g = 0,  g = offset − h.
             let g = wall.offset - h;
             let w = b + self.kappa * g;
             let disc = 0.25 * (1.0 - w) * (1.0 + w);
@@ -752,57 +752,5 @@ mod tests {
                 prop_assert!(tl.is_some_and(|t| t <= ta_inner + 1e-9), "line {:?} arc {}", tl, ta_inner);
             }
         }
-    }
-}
-#[cfg(test)]
-mod tmp_timing {
-    use super::*;
-    use crate::rng::stream;
-    use rand::Rng;
-    use std::hint::black_box;
-    #[test]
-    #[ignore]
-    fn timing() {
-        let mut rng = stream(7, &[0]);
-        let (w, h) = (8.0, 4.0);
-        let (cw, ch) = (w / 7.0, h / 7.0);
-        let v = |x: f64, y: f64| Vec2::new(x, y);
-        let mut walls = vec![
-            Segment::new(v(0.0, 0.0), v(w, 0.0)), Segment::new(v(w, 0.0), v(w, h)),
-            Segment::new(v(w, h), v(0.0, h)), Segment::new(v(0.0, h), v(0.0, 0.0)),
-        ];
-        for k in 1..7 { for j in 0..7 { let (k, j) = (k as f64, j as f64);
-            if rng.random::<f64>() < 0.5 { walls.push(Segment::new(v(k * cw, j * ch), v(k * cw, (j + 1.0) * ch))); }
-            if rng.random::<f64>() < 0.5 { walls.push(Segment::new(v(j * cw, k * ch), v((j + 1.0) * cw, k * ch))); }
-        }}
-        let world = World::new(walls).unwrap();
-        let mut starts = vec![];
-        while starts.len() < 4096 {
-            let p = v(rng.random_range(0.0..8.0), rng.random_range(0.0..4.0));
-            if world.clearance(p) > 0.14 { starts.push((p, rng.random_range(-3.14..3.14))); }
-        }
-        let lines: Vec<Path> = starts.iter().map(|&(p, a)| Path::Line { from: p, to: p + Vec2::from_angle(a) * 0.19 }).collect();
-        let arcs: Vec<Path> = starts.iter().map(|&(p, a)| {
-            let rr: f64 = rng.random_range(0.1..1.0);
-            let out = Vec2::from_angle(a);
-            Path::Arc { centre: p - out * rr, radius: rr, start_angle: a, sweep: 0.19 / rr }
-        }).collect();
-        let mut s = QueryScratch::new();
-        let mut time = |name: &str, f: &mut dyn FnMut(usize, &mut QueryScratch) -> bool| {
-            let mut best = f64::INFINITY;
-            for _ in 0..200 {
-                let t0 = std::time::Instant::now();
-                let mut c = 0;
-                for i in 0..4096 { c += f(i, &mut s) as usize; }
-                black_box(c);
-                best = best.min(t0.elapsed().as_secs_f64() / 4096.0 * 1e9);
-            }
-            eprintln!("{name}: {best:.1} ns (min batch)");
-        };
-        time("line", &mut |i, s| first_contact(&world, black_box(&lines[i]), 0.09, s).is_some());
-        time("arc", &mut |i, s| first_contact(&world, black_box(&arcs[i]), 0.09, s).is_some());
-        time("overlaps", &mut |i, s| overlaps(&world, black_box(starts[i].0), 0.09, s));
-        time("candidates", &mut |i, s| { let p = black_box(starts[i].0); !world.candidates(&Aabb::new(p, p).inflated(0.09), s).is_empty() });
-        time("sincos", &mut |i, _| black_box(starts[i].1).sin_cos().0 > 0.0);
     }
 }

@@ -26,7 +26,7 @@ use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotConfig, RobotState, WheelCommand};
 use crate::sensor::{true_ranges, SensorConfig};
 use crate::world::maze::MazeConfig;
-use crate::world::start::{sample_start_pose, StartError};
+use crate::world::start::{sample_start_pose_with, StartError};
 use crate::world::{arena::MapError, arena::WorldSpec, QueryScratch, World};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -308,6 +308,7 @@ pub struct Env {
     world: Arc<World>,
     world_seed: Option<u64>,
     pinned: bool,
+    fixed_start: Option<Pose>,
     scratch: QueryScratch,
     state: RobotState,
     faults: FaultSpec,
@@ -328,7 +329,8 @@ impl Env {
     /// call [`Env::reset`] before stepping.
     pub fn new(cfg: SimConfig) -> Result<Self, EnvError> {
         cfg.validate()?;
-        let world = Arc::new(cfg.world.build(&cfg.maze, 0)?);
+        let (world, fixed_start) = cfg.world.build_with_start(&cfg.maze, 0)?;
+        let world = Arc::new(world);
         let bounds = world.bounds();
         let coverage = CoverageGrid::new(bounds, cfg.reward.grid_cols, cfg.reward.grid_rows);
         let zero_step = Step {
@@ -342,6 +344,7 @@ impl Env {
             world,
             world_seed: Some(0),
             pinned: false,
+            fixed_start,
             scratch: QueryScratch::new(),
             state: RobotState::default(),
             faults: FaultSpec::healthy(),
@@ -451,7 +454,7 @@ impl Env {
             }
         }
         let clearance = self.cfg.robot.radius + self.cfg.episode.start_margin;
-        let pose = match opts.start.or_else(|| self.cfg.world.fixed_start()) {
+        let pose = match opts.start.or(self.fixed_start) {
             Some(p) => {
                 if crate::collision::overlaps(
                     &self.world,
@@ -465,7 +468,7 @@ impl Env {
             }
             None => {
                 let mut rng = SimRng::seed_from_u64(derive_seed(opts.seed, &[tags::START]));
-                sample_start_pose(&self.world, clearance, &mut rng)?
+                sample_start_pose_with(&self.world, clearance, &mut rng, &mut self.scratch)?
             }
         };
         self.state = RobotState {

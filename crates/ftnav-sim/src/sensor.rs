@@ -10,7 +10,8 @@
 //! cell can hold a closer point.
 //!
 //! The robot carries three sensors, always numbered u1 = right (−90°), u2 = front (0°),
-//! u3 = left (+90°), i.e. index 0 = right, 1 = front, 2 = left ([`robot_cones`]).
+//! u3 = left (+90°), i.e. index 0 = right, 1 = front, 2 = left ([`robot_cones`],
+//! [`SensorRig`], [`true_ranges`]), configured by [`SensorConfig`].
 //!
 //! Readings are corrupted by the beam model of Thrun, Burgard & Fox, *Probabilistic
 //! Robotics*, §6.3 ([`BeamNoiseConfig::sample`]).
@@ -675,6 +676,13 @@ mod tests {
             close(c[i].direction(), dirs[i]);
             assert!(c[i].axis().dist(Vec2::from_angle(dirs[i])) < 1e-12);
         }
+        // Sensors set 4 cm inside the rim of a 9 cm robot sit 5 cm from the centre.
+        let inset = SensorConfig {
+            mount_inset: 0.04,
+            ..SensorConfig::default()
+        };
+        let front = SensorRig::new(&inset, 0.09).cones(&Pose::new(1.0, 2.0, 0.0))[1];
+        assert!(front.apex().dist(Vec2::new(1.05, 2.0)) < 1e-12);
         // In a corridor with the right wall nearer than the left one: the front cone first
         // meets the right wall on its boundary ray.
         let w = world(vec![

@@ -12,6 +12,7 @@ use faer::diag::DiagMut;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
 use faer::linalg::matmul::matmul;
+use faer::linalg::matmul::triangular::{self, BlockStructure};
 use faer::{Accum, MatMut, MatRef, Par};
 use serde::{Deserialize, Serialize};
 
@@ -49,6 +50,10 @@ struct Scratch {
     b_new: Vec<f64>,
     /// Eigenvalue output.
     eig: Vec<f64>,
+    /// [c1 p_c, coef_k y_k] of the covariance update, n × (μ + 1).
+    scaled: Vec<f64>,
+    /// [p_c, y_k] of the covariance update, n × (μ + 1).
+    plain: Vec<f64>,
     /// Work memory of the eigensolver.
     mem: MemBuffer,
 }
@@ -62,15 +67,12 @@ impl std::fmt::Debug for Scratch {
 }
 
 impl Scratch {
-    /// The scratch in `slot`, (re)built if missing or sized for another λ.
-    fn ensure(slot: &mut Option<Scratch>, n: usize, lambda: usize) -> &mut Scratch {
-        if slot.as_ref().is_some_and(|s| s.dz.len() != n * lambda) {
-            *slot = None;
-        }
-        slot.get_or_insert_with(|| Scratch::new(n, lambda))
+    /// The scratch in `slot`, built on first use.
+    fn ensure(slot: &mut Option<Scratch>, n: usize) -> &mut Scratch {
+        slot.get_or_insert_with(|| Scratch::new(n))
     }
 
-    fn new(n: usize, lambda: usize) -> Self {
+    fn new(n: usize) -> Self {
         let req = evd::self_adjoint_evd_scratch::<f64>(
             n,
             ComputeEigenvectors::Yes,
@@ -78,9 +80,11 @@ impl Scratch {
             Default::default(),
         );
         Self {
-            dz: vec![0.0; n * lambda],
+            dz: Vec::new(),
             b_new: vec![0.0; n * n],
             eig: vec![0.0; n],
+            scaled: Vec::new(),
+            plain: Vec::new(),
             mem: MemBuffer::new(req),
         }
     }
@@ -123,7 +127,8 @@ impl FullCovariance {
     pub(crate) fn sample(&mut self, z: &[f64], y: &mut [f64]) {
         let n = self.n;
         let lambda = z.len() / n;
-        let s = Scratch::ensure(&mut self.scratch, n, lambda);
+        let s = Scratch::ensure(&mut self.scratch, n);
+        s.dz.resize(n * lambda, 0.0);
         for (dzk, zk) in s.dz.chunks_exact_mut(n).zip(z.chunks_exact(n)) {
             for ((o, zi), di) in dzk.iter_mut().zip(zk).zip(&self.d) {
                 *o = di * zi;
@@ -146,7 +151,9 @@ impl FullCovariance {
     }
 
     /// Lower triangle of C ← a C + c1 p_c p_cᵀ + Σ_k coef_k y_k y_kᵀ, in place.
-    /// `selected` holds (c_mu w_k, candidate index) pairs.
+    /// `selected` holds (c_mu w_k, candidate index) pairs. The sum of outer
+    /// products is one lower-triangular product V Uᵀ with V = [c1 p_c, coef_k y_k]
+    /// and U = [p_c, y_k], n × (μ + 1).
     pub(crate) fn update(
         &mut self,
         a: f64,
@@ -156,26 +163,50 @@ impl FullCovariance {
         y: &[f64],
     ) {
         let n = self.n;
-        for (j, column) in self.c.chunks_exact_mut(n).enumerate() {
-            let col = &mut column[j..];
-            let s = c1 * pc[j];
-            for (ci, p) in col.iter_mut().zip(&pc[j..]) {
-                *ci = a * *ci + s * p;
-            }
-            for &(coef, k) in selected {
-                let yk = &y[k * n + j..(k + 1) * n];
-                let s = coef * yk[0];
-                for (ci, v) in col.iter_mut().zip(yk) {
-                    *ci += s * v;
-                }
+        let s = Scratch::ensure(&mut self.scratch, n);
+        let cols = selected.len() + 1;
+        s.scaled.resize(n * cols, 0.0);
+        s.plain.resize(n * cols, 0.0);
+        let sources = std::iter::once((c1, pc)).chain(
+            selected
+                .iter()
+                .map(|&(coef, k)| (coef, &y[k * n..(k + 1) * n])),
+        );
+        for ((coef, src), (v, u)) in sources.zip(
+            s.scaled
+                .chunks_exact_mut(n)
+                .zip(s.plain.chunks_exact_mut(n)),
+        ) {
+            u.copy_from_slice(src);
+            for (vi, si) in v.iter_mut().zip(src) {
+                *vi = coef * si;
             }
         }
+        for (j, column) in self.c.chunks_exact_mut(n).enumerate() {
+            for ci in &mut column[j..] {
+                *ci *= a;
+            }
+        }
+        let dst = MatMut::from_column_major_slice_mut(&mut self.c, n, n);
+        let lhs = MatRef::from_column_major_slice(&s.scaled, n, cols);
+        let rhs = MatRef::from_column_major_slice(&s.plain, n, cols).transpose();
+        triangular::matmul(
+            dst,
+            BlockStructure::TriangularLower,
+            Accum::Add,
+            lhs,
+            BlockStructure::Rectangular,
+            rhs,
+            BlockStructure::Rectangular,
+            1.0,
+            Par::Seq,
+        );
     }
 
     /// Recomputes B and D from C. On failure B and D are left unchanged.
-    pub(crate) fn decompose(&mut self, generation: u64, lambda: usize) -> Result<(), &'static str> {
+    pub(crate) fn decompose(&mut self, generation: u64) -> Result<(), &'static str> {
         let n = self.n;
-        let s = Scratch::ensure(&mut self.scratch, n, lambda);
+        let s = Scratch::ensure(&mut self.scratch, n);
         let a = MatRef::from_column_major_slice(&self.c, n, n);
         let u = MatMut::from_column_major_slice_mut(&mut s.b_new, n, n);
         let stack = MemStack::new(&mut s.mem);
@@ -285,7 +316,7 @@ mod tests {
         let pc = [1.0, -2.0, 0.5, 3.0];
         let y = [1.0, 2.0, 3.0, -1.0, 0.0, 4.0, 1.0, 1.0];
         cov.update(0.7, 0.2, &pc, &[(0.1, 0), (0.05, 1)], &y);
-        cov.decompose(5, 2).unwrap();
+        cov.decompose(5).unwrap();
         assert_eq!(cov.eigen_generation(), 5);
         // B D² Bᵀ == C.
         for i in 0..n {
@@ -336,7 +367,7 @@ mod tests {
     fn decompose_rejects_zero_matrix() {
         let mut cov = FullCovariance::identity(3);
         cov.update(0.0, 0.0, &[0.0; 3], &[], &[]);
-        assert!(cov.decompose(1, 2).is_err());
+        assert!(cov.decompose(1).is_err());
         // B and D untouched.
         assert_eq!(cov.d, vec![1.0; 3]);
     }

@@ -274,7 +274,7 @@ impl Cmaes {
         self.core.pending = false;
         if let Covariance::Full(c) = &mut self.core.cov {
             if g - c.eigen_generation() >= self.eigen_gap {
-                c.decompose(g, lambda)
+                c.decompose(g)
                     .map_err(|reason| CmaesError::Eigendecomposition {
                         generation: g,
                         reason,

@@ -6,6 +6,10 @@
 //! [`Policy::run_step`], which drives the environment for one whole policy step.
 
 pub mod braitenberg;
+pub mod fault_tolerant;
+pub mod file;
+pub mod mlp;
+pub mod simple;
 
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;

@@ -152,6 +152,29 @@ fn grid_line(i: usize, n: usize, len: f64) -> f64 {
     }
 }
 
+/// Pushes one segment per maximal run of closed borders `k` in `0..n` along a grid line
+/// whose `k`-th node is `node(k)`.
+#[inline]
+fn push_runs(
+    out: &mut Vec<Segment>,
+    n: usize,
+    closed: impl Fn(usize) -> bool,
+    node: impl Fn(usize) -> Vec2,
+) {
+    let mut run_start = None;
+    for k in 0..=n {
+        let is_closed = k < n && closed(k);
+        match (is_closed, run_start) {
+            (true, None) => run_start = Some(k),
+            (false, Some(s)) => {
+                out.push(Segment::new(node(s), node(k)));
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+}
+
 impl Maze {
     /// Draws the maze of `seed` (the same configuration and seed always give the same maze).
     ///
@@ -289,42 +312,19 @@ impl Maze {
             let y = grid_line(j, rows, self.height);
             let closed =
                 |i: usize| j == 0 || j == rows || self.open[(j - 1) * cols + i] & north == 0;
-            self.push_runs(&mut out, cols, closed, |i| {
+            push_runs(&mut out, cols, closed, |i| {
                 Vec2::new(grid_line(i, cols, self.width), y)
             });
         }
         for i in 0..=cols {
             let x = grid_line(i, cols, self.width);
             let closed = |j: usize| i == 0 || i == cols || self.open[j * cols + i - 1] & east == 0;
-            self.push_runs(&mut out, rows, closed, |j| {
+            push_runs(&mut out, rows, closed, |j| {
                 Vec2::new(x, grid_line(j, rows, self.height))
             });
         }
+        debug_assert!(out.len() <= runs);
         out
-    }
-
-    /// Pushes one segment per maximal run of closed borders `k` in `0..n` along a grid line
-    /// whose `k`-th node is `node(k)`.
-    #[inline]
-    fn push_runs(
-        &self,
-        out: &mut Vec<Segment>,
-        n: usize,
-        closed: impl Fn(usize) -> bool,
-        node: impl Fn(usize) -> Vec2,
-    ) {
-        let mut run_start = None;
-        for k in 0..=n {
-            let is_closed = k < n && closed(k);
-            match (is_closed, run_start) {
-                (true, None) => run_start = Some(k),
-                (false, Some(s)) => {
-                    out.push(Segment::new(node(s), node(k)));
-                    run_start = None;
-                }
-                _ => {}
-            }
-        }
     }
 
     /// The maze as a [`World`] (its walls and broadphase grid).
@@ -606,44 +606,36 @@ mod tests {
         assert!(toml::from_str::<MazeConfig>("colls = 3").is_err());
     }
 
-    /// Quick timings: `cargo test --release -p ftnav-sim --lib maze_timing -- --ignored --nocapture`.
+    /// Quick timings (best of 9 rounds, to shrug off other load):
+    /// `cargo test --release -p ftnav-sim --lib maze_timing -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn maze_timing() {
         use std::hint::black_box;
         use std::time::Instant;
+        fn best_us(mut f: impl FnMut(u64)) -> f64 {
+            let n = 20_000u64;
+            (0..9)
+                .map(|round| {
+                    let t = Instant::now();
+                    for s in 0..n {
+                        f(round * n + s);
+                    }
+                    t.elapsed().as_secs_f64() / n as f64 * 1e6
+                })
+                .fold(f64::INFINITY, f64::min)
+        }
         let c = MazeConfig::default();
-        let n = 200_000u64;
-        let t = Instant::now();
-        for s in 0..n {
-            black_box(Maze::generate(&c, black_box(s)));
-        }
-        let gen = t.elapsed().as_secs_f64() / n as f64;
-        let t = Instant::now();
-        let mut segs = 0;
-        for s in 0..n {
-            segs += black_box(Maze::generate(&c, black_box(s)).walls()).len();
-        }
-        let walls = t.elapsed().as_secs_f64() / n as f64;
-        let t = Instant::now();
-        for s in 0..n {
-            black_box(Maze::generate(&c, black_box(s)).to_world());
-        }
-        let world = t.elapsed().as_secs_f64() / n as f64;
-        let m = Maze::generate(&c, 0);
-        let w = m.walls();
-        let t = Instant::now();
-        for _ in 0..n {
-            black_box(World::new(black_box(w.clone())).unwrap());
-        }
-        let grid = t.elapsed().as_secs_f64() / n as f64;
+        let gen = best_us(|s| drop(black_box(Maze::generate(&c, black_box(s)))));
+        let walls = best_us(|s| drop(black_box(Maze::generate(&c, black_box(s)).walls())));
+        let world = best_us(|s| drop(black_box(Maze::generate(&c, black_box(s)).to_world())));
+        let w = Maze::generate(&c, 0).walls();
+        let grid = best_us(|_| drop(black_box(World::new(black_box(w.clone())).unwrap())));
+        let segs: usize = (0..1000).map(|s| Maze::generate(&c, s).walls().len()).sum();
         println!(
-            "generate {:.2} µs, +walls {:.2} µs ({:.1} segments), +to_world {:.2} µs, World::new alone {:.2} µs",
-            gen * 1e6,
-            walls * 1e6,
-            segs as f64 / n as f64,
-            world * 1e6,
-            grid * 1e6
+            "generate {gen:.2} µs; generate + walls {walls:.2} µs ({:.1} segments); \
+             generate + to_world {world:.2} µs; World::new alone {grid:.2} µs",
+            segs as f64 / 1000.0
         );
     }
 }

@@ -66,24 +66,37 @@ impl SegmentGrid {
             starts: Vec::new(),
             items: Vec::new(),
         };
-        let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        // Two passes (count per cell, then fill one flat array): no per-cell vectors.
+        let mut counts = vec![0u32; cols * rows + 1];
+        grid.for_each_cell_of(segments, |cell, _| counts[cell + 1] += 1);
+        for i in 1..counts.len() {
+            counts[i] += counts[i - 1];
+        }
+        let mut fill = counts.clone();
+        grid.items = vec![0; counts[cols * rows] as usize];
+        let mut items = std::mem::take(&mut grid.items);
+        grid.for_each_cell_of(segments, |cell, seg| {
+            items[fill[cell] as usize] = seg;
+            fill[cell] += 1;
+        });
+        grid.items = items;
+        grid.starts = counts;
+        grid
+    }
+
+    /// Calls `f(cell, wall)` for every (cell, wall) pair where the wall touches the cell,
+    /// walls in order.
+    fn for_each_cell_of(&self, segments: &[Segment], mut f: impl FnMut(usize, u32)) {
         for (i, s) in segments.iter().enumerate() {
-            let (c0, r0, c1, r1) = grid.cell_range(&s.aabb().inflated(1e-9));
+            let (c0, r0, c1, r1) = self.cell_range(&s.aabb().inflated(1e-9));
             for r in r0..=r1 {
                 for c in c0..=c1 {
-                    if segment_touches_box(s, &grid.cell_box(c, r).inflated(1e-9)) {
-                        per_cell[r * cols + c].push(i as u32);
+                    if segment_touches_box(s, &self.cell_box(c, r).inflated(1e-9)) {
+                        f(r * self.cols + c, i as u32);
                     }
                 }
             }
         }
-        grid.starts.reserve(per_cell.len() + 1);
-        grid.starts.push(0);
-        for cell in &per_cell {
-            grid.items.extend_from_slice(cell);
-            grid.starts.push(grid.items.len() as u32);
-        }
-        grid
     }
 
     /// The box covered by cell (`c`, `r`).

@@ -1,0 +1,112 @@
+//! A small dense network over a flat parameter vector: tanh hidden layers, linear output.
+//!
+//! Layout of the parameters, layer after layer: the weights row-major (`out × in`), then
+//! the `out` biases. The forward pass reuses two buffers, so it allocates nothing.
+
+use serde::{Deserialize, Serialize};
+
+/// The shape of a network: its layer widths, input first.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MlpShape {
+    /// Widths of every layer, input first, output last (at least two entries).
+    pub layers: Vec<usize>,
+}
+
+impl MlpShape {
+    /// A shape from its layer widths.
+    pub fn new(layers: &[usize]) -> Self {
+        assert!(
+            layers.len() >= 2,
+            "a network needs an input and an output layer"
+        );
+        MlpShape {
+            layers: layers.to_vec(),
+        }
+    }
+
+    /// Number of parameters (weights and biases).
+    pub fn parameter_count(&self) -> usize {
+        self.layers.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
+    }
+
+    /// Input width.
+    pub fn inputs(&self) -> usize {
+        self.layers[0]
+    }
+
+    /// Output width.
+    pub fn outputs(&self) -> usize {
+        *self.layers.last().expect("at least two layers")
+    }
+}
+
+/// Scratch buffers for [`forward`].
+#[derive(Clone, Debug, Default)]
+pub struct MlpScratch {
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// Runs the network `shape` with parameters `params` on `input`; returns the output layer
+/// (a slice of the scratch space).
+pub fn forward<'s>(
+    shape: &MlpShape,
+    params: &[f64],
+    input: &[f64],
+    scratch: &'s mut MlpScratch,
+) -> &'s [f64] {
+    debug_assert_eq!(params.len(), shape.parameter_count());
+    debug_assert_eq!(input.len(), shape.inputs());
+    let widest = shape.layers.iter().copied().max().unwrap_or(0);
+    scratch.a.resize(widest, 0.0);
+    scratch.b.resize(widest, 0.0);
+    scratch.a[..input.len()].copy_from_slice(input);
+    let mut offset = 0;
+    let last = shape.layers.len() - 2;
+    for (l, w) in shape.layers.windows(2).enumerate() {
+        let (n_in, n_out) = (w[0], w[1]);
+        let weights = &params[offset..offset + n_in * n_out];
+        let biases = &params[offset + n_in * n_out..offset + n_in * n_out + n_out];
+        offset += n_in * n_out + n_out;
+        let x = &scratch.a[..n_in];
+        for (o, (row, bias)) in weights.chunks_exact(n_in).zip(biases).enumerate() {
+            let s: f64 = row.iter().zip(x).map(|(w, x)| w * x).sum::<f64>() + bias;
+            scratch.b[o] = if l == last { s } else { s.tanh() };
+        }
+        std::mem::swap(&mut scratch.a, &mut scratch.b);
+    }
+    &scratch.a[..shape.outputs()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_simple_policy_network_has_1122_parameters() {
+        assert_eq!(MlpShape::new(&[8, 32, 16, 16, 2]).parameter_count(), 1122);
+    }
+
+    #[test]
+    fn forward_matches_a_hand_computation() {
+        // 2 → 2 (tanh) → 1 (linear).
+        let shape = MlpShape::new(&[2, 2, 1]);
+        // Layer 1: W = [[1, 2], [−1, 0.5]], b = [0.1, −0.2]; layer 2: W = [[2, −1]], b = [0.3].
+        let params = [1.0, 2.0, -1.0, 0.5, 0.1, -0.2, 2.0, -1.0, 0.3];
+        let x = [0.5, -0.25];
+        let h1 = (1.0f64 * 0.5 + 2.0 * -0.25 + 0.1).tanh();
+        let h2 = (-1.0f64 * 0.5 + 0.5 * -0.25 - 0.2).tanh();
+        let want = 2.0 * h1 - h2 + 0.3;
+        let mut s = MlpScratch::default();
+        let out = forward(&shape, &params, &x, &mut s);
+        assert!((out[0] - want).abs() < 1e-15);
+    }
+
+    #[test]
+    fn zero_parameters_give_zero_output() {
+        let shape = MlpShape::new(&[8, 32, 16, 16, 2]);
+        let params = vec![0.0; shape.parameter_count()];
+        let mut s = MlpScratch::default();
+        assert_eq!(forward(&shape, &params, &[0.3; 8], &mut s), &[0.0, 0.0]);
+    }
+}

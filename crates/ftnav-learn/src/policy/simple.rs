@@ -1,0 +1,122 @@
+//! The simple end-to-end policy of SPEC §6: an 8 → 32 → 16 → 16 → 2 tanh network.
+//!
+//! Inputs: the three normalised readings o (right, front, left), their changes ∇o, and the
+//! encoders' wheel speeds of the last move divided by the motor maximum (left, right).
+//! Outputs: two linear units, scaled by the motor maximum (50), rounded and clamped into
+//! integer wheel speeds in [−50, 50]. One policy step holds the command for 4 s.
+
+use super::mlp::{forward, MlpScratch, MlpShape};
+use super::Policy;
+use ftnav_sim::env::Observation;
+use ftnav_sim::robot::WheelCommand;
+use std::sync::Arc;
+
+/// Layer widths of the simple policy.
+pub const SIMPLE_LAYERS: [usize; 5] = [8, 32, 16, 16, 2];
+
+/// Largest wheel command, motor units.
+pub const MAX_COMMAND: f64 = 50.0;
+
+/// Maps a network output to an integer wheel speed: `round(clamp(50 · y, −50, 50))`.
+#[inline]
+pub fn to_wheel(y: f64) -> i32 {
+    (y * MAX_COMMAND).clamp(-MAX_COMMAND, MAX_COMMAND).round() as i32
+}
+
+/// The simple end-to-end policy.
+#[derive(Clone, Debug)]
+pub struct SimplePolicy {
+    shape: MlpShape,
+    params: Arc<[f64]>,
+    scratch: MlpScratch,
+    step_seconds: f64,
+    steps: u32,
+}
+
+impl SimplePolicy {
+    /// Number of parameters (1,122).
+    pub fn parameter_count() -> usize {
+        MlpShape::new(&SIMPLE_LAYERS).parameter_count()
+    }
+
+    /// A policy from its flat parameters (length [`SimplePolicy::parameter_count`]).
+    pub fn new(params: Arc<[f64]>) -> Self {
+        let shape = MlpShape::new(&SIMPLE_LAYERS);
+        assert_eq!(params.len(), shape.parameter_count(), "parameter count");
+        SimplePolicy {
+            shape,
+            params,
+            scratch: MlpScratch::default(),
+            step_seconds: 4.0,
+            steps: 60,
+        }
+    }
+
+    /// The flat parameters.
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// The network input for an observation.
+    pub fn input(obs: &Observation) -> [f64; 8] {
+        [
+            obs.ranges[0],
+            obs.ranges[1],
+            obs.ranges[2],
+            obs.range_deltas[0],
+            obs.range_deltas[1],
+            obs.range_deltas[2],
+            f64::from(obs.encoders[0]) / MAX_COMMAND,
+            f64::from(obs.encoders[1]) / MAX_COMMAND,
+        ]
+    }
+}
+
+impl Policy for SimplePolicy {
+    fn name(&self) -> &str {
+        "simple"
+    }
+
+    fn step_seconds(&self) -> f64 {
+        self.step_seconds
+    }
+
+    fn steps_per_episode(&self) -> u32 {
+        self.steps
+    }
+
+    fn act(&mut self, observation: &Observation) -> WheelCommand {
+        let x = Self::input(observation);
+        let y = forward(&self.shape, &self.params, &x, &mut self.scratch);
+        WheelCommand::new(to_wheel(y[0]), to_wheel(y[1]))
+    }
+
+    fn clone_box(&self) -> Box<dyn Policy> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outputs_map_to_clamped_integer_wheel_speeds() {
+        assert_eq!(to_wheel(0.0), 0);
+        assert_eq!(to_wheel(0.5), 25);
+        assert_eq!(to_wheel(-0.21), -11);
+        assert_eq!(to_wheel(3.0), 50);
+        assert_eq!(to_wheel(-7.0), -50);
+    }
+
+    #[test]
+    fn output_biases_drive_the_wheels() {
+        let n = SimplePolicy::parameter_count();
+        let mut p = vec![0.0; n];
+        // The last two parameters are the output biases.
+        p[n - 2] = 0.4;
+        p[n - 1] = 0.6;
+        let mut pol = SimplePolicy::new(p.into());
+        assert_eq!(pol.act(&Observation::default()), WheelCommand::new(20, 30));
+    }
+}

@@ -1,0 +1,626 @@
+//! Training learned policies with CMA-ES (SPEC §7).
+//!
+//! A [`Trainer`] runs the main phase (population 16, 8 episodes per candidate, σ 0.1 from
+//! the origin, 1000 generations by default) and then fine-tuning (σ 0.01 from the chosen
+//! solution, 200 generations). Every generation:
+//!
+//! - draws 8 new episodes (maze, start pose, noise, and for the fault-tolerant policy a
+//!   fault mask) from the master seed and the generation number — the same 8 for all
+//!   candidates of the generation (common random numbers, so the ranking is fair);
+//! - scores every candidate by its mean return over them, evaluating the 128 episodes in
+//!   parallel (bit-identical for any number of threads);
+//! - keeps a small hall of fame of the best-scoring candidates.
+//!
+//! At the end of each phase the hall of fame is re-scored on a fixed set of validation
+//! episodes and the best one is chosen: a single 8-episode score is noisy, and its
+//! maximum over a thousand generations is biased upwards.
+//!
+//! The whole state serializes ([`Trainer`] is `Serialize`/`Deserialize`), so a run
+//! checkpointed and resumed ends bit-identical to an uninterrupted one.
+
+use crate::cmaes::{Cmaes, CmaesError, CmaesOptions, Mode};
+use crate::eval::config_for;
+use crate::policy::file::Architecture;
+use crate::policy::Policy;
+use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
+use ftnav_sim::faults::{FaultScenario, MASK_NAMES};
+use ftnav_sim::rng::{derive_seed, stream};
+use rand::Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use std::time::Instant;
+use thiserror::Error;
+
+/// Stream tags of training randomness.
+mod tags {
+    pub const EPISODE: u64 = 11;
+    pub const MASK: u64 = 12;
+    pub const VALIDATION: u64 = 13;
+    pub const OPTIMIZER: u64 = 14;
+}
+
+/// Training settings; [`TrainConfig::paper`] is the paper's setting.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Which network to train.
+    pub architecture: Architecture,
+    /// Generations of the main phase. Paper: 1000.
+    pub generations: u64,
+    /// Generations of fine-tuning. Paper: optional; default 200.
+    pub fine_tune_generations: u64,
+    /// CMA-ES population λ. Paper: 16.
+    pub population: usize,
+    /// Episodes per candidate. Paper: 8.
+    pub episodes_per_candidate: usize,
+    /// Initial step size of the main phase. Paper: 0.1.
+    pub sigma: f64,
+    /// Initial step size of fine-tuning. Paper: 0.01.
+    pub fine_tune_sigma: f64,
+    /// Covariance model: separable (default for networks) or full (the paper's).
+    pub optimizer: Mode,
+    /// Master seed of the run.
+    pub seed: u64,
+    /// Fault scenarios drawn per training episode, with their weights.
+    /// Default: `none` only (simple); the seven masks uniformly (fault-tolerant).
+    pub faults: Vec<(String, f64)>,
+    /// Candidates kept for validation at the end of a phase. Default 8.
+    pub hall_of_fame: usize,
+    /// Validation episodes per scenario of `faults`. Default 10.
+    pub validation_episodes_per_fault: usize,
+}
+
+impl TrainConfig {
+    /// The paper's setting for an architecture.
+    pub fn paper(architecture: Architecture) -> Self {
+        let faults = match architecture {
+            Architecture::Simple => vec![("none".to_string(), 1.0)],
+            Architecture::FaultTolerant => {
+                MASK_NAMES.iter().map(|m| (m.to_string(), 1.0)).collect()
+            }
+        };
+        TrainConfig {
+            architecture,
+            generations: 1000,
+            fine_tune_generations: 200,
+            population: 16,
+            episodes_per_candidate: 8,
+            sigma: 0.1,
+            fine_tune_sigma: 0.01,
+            optimizer: Mode::Separable,
+            seed: 1,
+            faults,
+            hall_of_fame: 8,
+            validation_episodes_per_fault: 10,
+        }
+    }
+}
+
+/// Errors of training.
+#[derive(Debug, Error)]
+pub enum TrainError {
+    /// A setting is out of range.
+    #[error("invalid training setting `{field}`: {message}")]
+    Invalid {
+        /// The field.
+        field: &'static str,
+        /// What is allowed.
+        message: String,
+    },
+    /// The optimiser failed.
+    #[error(transparent)]
+    Cmaes(#[from] CmaesError),
+    /// The environment failed.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+fn invalid(field: &'static str, message: impl Into<String>) -> TrainError {
+    TrainError::Invalid {
+        field,
+        message: message.into(),
+    }
+}
+
+/// Training phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// The main phase.
+    Main,
+    /// Fine-tuning from the chosen solution.
+    FineTune,
+    /// Finished.
+    Done,
+}
+
+impl Phase {
+    /// Name in `training.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Main => "main",
+            Phase::FineTune => "fine-tune",
+            Phase::Done => "done",
+        }
+    }
+}
+
+/// One row of `training.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRecord {
+    /// Generation number, counted over both phases from 1.
+    pub generation: u64,
+    /// Phase of the generation.
+    pub phase: Phase,
+    /// Best candidate score (mean return over the generation's episodes).
+    pub best: f64,
+    /// Mean of the candidate scores.
+    pub mean: f64,
+    /// Median of the candidate scores.
+    pub median: f64,
+    /// Worst candidate score.
+    pub worst: f64,
+    /// Step size σ after the update.
+    pub sigma: f64,
+    /// Wall-clock seconds of the generation.
+    pub seconds: f64,
+}
+
+/// A candidate solution and its score.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Weights.
+    pub weights: Vec<f64>,
+    /// Score when it was found (training) or validated.
+    pub score: f64,
+    /// Generation that produced it.
+    pub generation: u64,
+}
+
+/// One training episode: its seed and fault scenario.
+#[derive(Clone, Debug)]
+struct EpisodeSpec {
+    seed: u64,
+    scenario: usize,
+}
+
+/// A training run; serializes completely for checkpoints.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Trainer {
+    config: TrainConfig,
+    sim: SimConfig,
+    phase: Phase,
+    phase_generation: u64,
+    generation: u64,
+    es: Cmaes,
+    hall: Vec<Candidate>,
+    chosen: Option<Candidate>,
+    history: Vec<GenerationRecord>,
+    #[serde(skip)]
+    scenarios: Vec<FaultScenario>,
+}
+
+impl Trainer {
+    /// Starts a run.
+    pub fn new(config: TrainConfig, sim: SimConfig) -> Result<Self, TrainError> {
+        sim.validate().map_err(EnvError::from)?;
+        if config.population < 2 {
+            return Err(invalid("population", "must be at least 2"));
+        }
+        if config.episodes_per_candidate == 0 {
+            return Err(invalid("episodes_per_candidate", "must be at least 1"));
+        }
+        if config.hall_of_fame == 0 {
+            return Err(invalid("hall_of_fame", "must be at least 1"));
+        }
+        if config.faults.is_empty()
+            || config
+                .faults
+                .iter()
+                .any(|(_, w)| !(*w >= 0.0) || !w.is_finite())
+            || config.faults.iter().map(|(_, w)| w).sum::<f64>() <= 0.0
+        {
+            return Err(invalid(
+                "faults",
+                "needs at least one scenario, with non-negative weights of positive sum",
+            ));
+        }
+        let n = config.architecture.parameter_count();
+        let options = CmaesOptions {
+            mode: config.optimizer,
+            sigma0: config.sigma,
+            population: Some(config.population),
+            seed: derive_seed(config.seed, &[tags::OPTIMIZER, 0]),
+            ..CmaesOptions::new(n)
+        };
+        let es = Cmaes::new(options, &vec![0.0; n])?;
+        let mut t = Trainer {
+            config,
+            sim,
+            phase: Phase::Main,
+            phase_generation: 0,
+            generation: 0,
+            es,
+            hall: Vec::new(),
+            chosen: None,
+            history: Vec::new(),
+            scenarios: Vec::new(),
+        };
+        t.parse_scenarios()?;
+        if t.config.generations == 0 {
+            t.finish_phase()?;
+        }
+        Ok(t)
+    }
+
+    /// Restores the derived parts after deserialization.
+    pub fn after_resume(&mut self) -> Result<(), TrainError> {
+        self.parse_scenarios()
+    }
+
+    fn parse_scenarios(&mut self) -> Result<(), TrainError> {
+        self.scenarios = self
+            .config
+            .faults
+            .iter()
+            .map(|(name, _)| {
+                FaultScenario::parse(name).map_err(|e| invalid("faults", e.to_string()))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(())
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// The simulator settings.
+    pub fn sim(&self) -> &SimConfig {
+        &self.sim
+    }
+
+    /// Current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Generations run so far, over both phases.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Generations of the whole run.
+    pub fn total_generations(&self) -> u64 {
+        self.config.generations + self.config.fine_tune_generations
+    }
+
+    /// One record per generation so far.
+    pub fn history(&self) -> &[GenerationRecord] {
+        &self.history
+    }
+
+    /// The chosen solution (after the main phase has ended).
+    pub fn chosen(&self) -> Option<&Candidate> {
+        self.chosen.as_ref()
+    }
+
+    /// Whether the run is finished.
+    pub fn is_done(&self) -> bool {
+        self.phase == Phase::Done
+    }
+
+    fn phase_limit(&self) -> u64 {
+        match self.phase {
+            Phase::Main => self.config.generations,
+            Phase::FineTune => self.config.fine_tune_generations,
+            Phase::Done => 0,
+        }
+    }
+
+    /// The episodes of generation `g` of a phase.
+    fn generation_episodes(&self, phase: Phase, g: u64) -> Vec<EpisodeSpec> {
+        let phase_tag = phase as u64;
+        let weights: Vec<f64> = self.config.faults.iter().map(|(_, w)| *w).collect();
+        let total: f64 = weights.iter().sum();
+        (0..self.config.episodes_per_candidate as u64)
+            .map(|j| {
+                let seed = derive_seed(self.config.seed, &[tags::EPISODE, phase_tag, g, j]);
+                let mut rng = stream(self.config.seed, &[tags::MASK, phase_tag, g, j]);
+                let mut u = rng.random::<f64>() * total;
+                let mut scenario = weights.len() - 1;
+                for (i, w) in weights.iter().enumerate() {
+                    if u < *w {
+                        scenario = i;
+                        break;
+                    }
+                    u -= w;
+                }
+                EpisodeSpec { seed, scenario }
+            })
+            .collect()
+    }
+
+    /// Validation episodes: a fixed set, the same for every phase.
+    fn validation_episodes(&self) -> Vec<EpisodeSpec> {
+        (0..self.scenarios.len())
+            .flat_map(|s| {
+                (0..self.config.validation_episodes_per_fault as u64).map(move |j| (s, j))
+            })
+            .map(|(s, j)| EpisodeSpec {
+                seed: derive_seed(self.config.seed, &[tags::VALIDATION, s as u64, j]),
+                scenario: s,
+            })
+            .collect()
+    }
+
+    /// Mean returns of every candidate over the same episodes, in parallel.
+    fn score(
+        &self,
+        candidates: &[Arc<[f64]>],
+        episodes: &[EpisodeSpec],
+    ) -> Result<Vec<f64>, TrainError> {
+        let arch = self.config.architecture;
+        let probe = arch.build(&candidates[0]);
+        let cfg = config_for(probe.as_ref(), &self.sim);
+        let template = Env::new(cfg)?;
+        let jobs: Vec<(usize, usize)> = (0..candidates.len())
+            .flat_map(|c| (0..episodes.len()).map(move |e| (c, e)))
+            .collect();
+        let returns: Result<Vec<f64>, EnvError> = jobs
+            .par_iter()
+            .map_init(
+                || template.clone(),
+                |env, &(c, e)| {
+                    let mut policy = arch.build(&candidates[c]);
+                    let ep = &episodes[e];
+                    let opts = ResetOptions {
+                        seed: ep.seed,
+                        maze_seed: None,
+                        start: None,
+                        faults: self.scenarios[ep.scenario].spec.clone(),
+                    };
+                    run_episode(env, policy.as_mut(), &opts)
+                },
+            )
+            .collect();
+        let returns = returns?;
+        let per = episodes.len();
+        Ok(returns
+            .chunks_exact(per)
+            .map(|r| r.iter().sum::<f64>() / per as f64)
+            .collect())
+    }
+
+    /// Runs one generation (or ends a phase); returns its record, if a generation ran.
+    pub fn step(&mut self) -> Result<Option<GenerationRecord>, TrainError> {
+        if self.phase == Phase::Done {
+            return Ok(None);
+        }
+        let started = Instant::now();
+        let n = self.es.dim();
+        let population: Vec<Arc<[f64]>> = self.es.ask().chunks_exact(n).map(Arc::from).collect();
+        let episodes = self.generation_episodes(self.phase, self.phase_generation);
+        let scores = self.score(&population, &episodes)?;
+        let fitness: Vec<f64> = scores.iter().map(|s| -s).collect();
+        self.es.tell(&fitness)?;
+        self.phase_generation += 1;
+        self.generation += 1;
+        for (w, &s) in population.iter().zip(&scores) {
+            self.admit(Candidate {
+                weights: w.to_vec(),
+                score: s,
+                generation: self.generation,
+            });
+        }
+        let mut sorted = scores.clone();
+        sorted.sort_by(f64::total_cmp);
+        let k = sorted.len();
+        let median = if k % 2 == 1 {
+            sorted[k / 2]
+        } else {
+            0.5 * (sorted[k / 2 - 1] + sorted[k / 2])
+        };
+        let record = GenerationRecord {
+            generation: self.generation,
+            phase: self.phase,
+            best: sorted[k - 1],
+            mean: scores.iter().sum::<f64>() / k as f64,
+            median,
+            worst: sorted[0],
+            sigma: self.es.sigma(),
+            seconds: started.elapsed().as_secs_f64(),
+        };
+        self.history.push(record.clone());
+        if self.phase_generation >= self.phase_limit() {
+            self.finish_phase()?;
+        }
+        Ok(Some(record))
+    }
+
+    /// Keeps the best `hall_of_fame` candidates by score (ties: the earlier stays).
+    fn admit(&mut self, c: Candidate) {
+        let cap = self.config.hall_of_fame;
+        if self.hall.len() == cap && self.hall.last().is_some_and(|w| w.score >= c.score) {
+            return;
+        }
+        let pos = self.hall.partition_point(|h| h.score >= c.score);
+        self.hall.insert(pos, c);
+        self.hall.truncate(cap);
+    }
+
+    /// Validates the hall of fame, chooses, and moves on to the next phase.
+    fn finish_phase(&mut self) -> Result<(), TrainError> {
+        let mut contenders: Vec<Candidate> = std::mem::take(&mut self.hall);
+        if let Some(c) = self.chosen.take() {
+            contenders.insert(0, c);
+        }
+        if contenders.is_empty() {
+            // No generation ran: the start point is the solution.
+            contenders.push(Candidate {
+                weights: self.es.mean().to_vec(),
+                score: f64::NAN,
+                generation: self.generation,
+            });
+        }
+        let episodes = self.validation_episodes();
+        let weights: Vec<Arc<[f64]>> = contenders
+            .iter()
+            .map(|c| Arc::from(&c.weights[..]))
+            .collect();
+        let scores = self.score(&weights, &episodes)?;
+        let (best, score) =
+            scores
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |(bi, bs), (i, &s)| {
+                    if s > bs {
+                        (i, s)
+                    } else {
+                        (bi, bs)
+                    }
+                });
+        let mut chosen = contenders.swap_remove(best);
+        chosen.score = score;
+        let next = match self.phase {
+            Phase::Main if self.config.fine_tune_generations > 0 => Phase::FineTune,
+            _ => Phase::Done,
+        };
+        if next == Phase::FineTune {
+            let options = CmaesOptions {
+                sigma0: self.config.fine_tune_sigma,
+                seed: derive_seed(self.config.seed, &[tags::OPTIMIZER, 1]),
+                ..self.es.options().clone()
+            };
+            self.es = Cmaes::new(options, &chosen.weights)?;
+        }
+        self.chosen = Some(chosen);
+        self.phase = next;
+        self.phase_generation = 0;
+        Ok(())
+    }
+
+    /// `training.csv`: a header and one row per generation.
+    pub fn training_csv(&self) -> String {
+        let mut s = String::from("generation,phase,best,mean,median,worst,sigma,seconds\n");
+        for r in &self.history {
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{},{:.4}\n",
+                r.generation,
+                r.phase.name(),
+                r.best,
+                r.mean,
+                r.median,
+                r.worst,
+                r.sigma,
+                r.seconds
+            ));
+        }
+        s
+    }
+}
+
+/// Runs one episode of `policy`; returns its return.
+pub fn run_episode(
+    env: &mut Env,
+    policy: &mut dyn Policy,
+    opts: &ResetOptions,
+) -> Result<f64, EnvError> {
+    let mut obs = env.reset_with(opts)?;
+    policy.reset();
+    let mut ret = 0.0;
+    loop {
+        let s = policy.run_step(env, &obs);
+        ret += s.reward;
+        obs = s.observation;
+        if s.done() {
+            return Ok(ret);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny(arch: Architecture) -> TrainConfig {
+        TrainConfig {
+            generations: 3,
+            fine_tune_generations: 2,
+            population: 4,
+            episodes_per_candidate: 2,
+            hall_of_fame: 2,
+            validation_episodes_per_fault: 1,
+            ..TrainConfig::paper(arch)
+        }
+    }
+
+    fn run_to_end(mut t: Trainer) -> Trainer {
+        while t.step().unwrap().is_some() {}
+        t
+    }
+
+    #[test]
+    fn a_run_goes_through_both_phases() {
+        let t = run_to_end(Trainer::new(tiny(Architecture::Simple), SimConfig::default()).unwrap());
+        assert!(t.is_done());
+        assert_eq!(t.history().len(), 5);
+        assert_eq!(t.history()[2].phase, Phase::Main);
+        assert_eq!(t.history()[3].phase, Phase::FineTune);
+        let c = t.chosen().unwrap();
+        assert_eq!(c.weights.len(), 1122);
+        assert!(c.score.is_finite());
+    }
+
+    #[test]
+    fn a_resumed_run_is_bit_identical() {
+        let cfg = tiny(Architecture::FaultTolerant);
+        let full = run_to_end(Trainer::new(cfg.clone(), SimConfig::default()).unwrap());
+        let mut part = Trainer::new(cfg, SimConfig::default()).unwrap();
+        part.step().unwrap();
+        part.step().unwrap();
+        let text = serde_json::to_string(&part).unwrap();
+        drop(part);
+        let mut resumed: Trainer = serde_json::from_str(&text).unwrap();
+        resumed.after_resume().unwrap();
+        let resumed = run_to_end(resumed);
+        assert_eq!(resumed.chosen(), full.chosen());
+        let strip = |t: &Trainer| -> Vec<GenerationRecord> {
+            t.history()
+                .iter()
+                .map(|r| GenerationRecord {
+                    seconds: 0.0,
+                    ..r.clone()
+                })
+                .collect()
+        };
+        assert_eq!(strip(&resumed), strip(&full));
+    }
+
+    #[test]
+    fn generation_episodes_are_shared_by_candidates_and_new_each_generation() {
+        let t = Trainer::new(tiny(Architecture::FaultTolerant), SimConfig::default()).unwrap();
+        let a = t.generation_episodes(Phase::Main, 0);
+        let b = t.generation_episodes(Phase::Main, 1);
+        assert_eq!(a.len(), 2);
+        assert_ne!(a[0].seed, b[0].seed);
+        assert_eq!(a[0].seed, t.generation_episodes(Phase::Main, 0)[0].seed);
+    }
+
+    #[test]
+    fn bad_settings_name_the_field() {
+        let mut c = tiny(Architecture::Simple);
+        c.population = 1;
+        let e = Trainer::new(c, SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`population`"), "{e}");
+        let mut c = tiny(Architecture::Simple);
+        c.faults = vec![("frnt".into(), 1.0)];
+        let e = Trainer::new(c, SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`faults`"), "{e}");
+    }
+}
