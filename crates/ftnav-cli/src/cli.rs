@@ -28,6 +28,12 @@ pub enum Command {
     /// bit-identical for any thread count. Writes DIR/results.json, DIR/episodes.csv and
     /// DIR/trajectories.json.
     Eval(EvalArgs),
+    /// Train a learned policy with CMA-ES (the paper's settings by default).
+    ///
+    /// Writes DIR/policy.json, DIR/training.csv and, every few generations, an atomic
+    /// DIR/checkpoint.json; `ftnav train --resume DIR` continues an interrupted run and ends
+    /// bit-identical to an uninterrupted one. Ctrl-C writes a checkpoint and stops.
+    Train(TrainArgs),
 }
 
 /// Options of `ftnav bench`.
@@ -100,4 +106,68 @@ pub fn parse_positive_u32(s: &str) -> Result<u32, String> {
         Ok(v) => Err(format!("must be a positive integer (at least 1), got {v}")),
         Err(_) => Err(format!("must be a positive integer, got `{s}`")),
     }
+}
+
+/// Covariance model of CMA-ES.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OptimizerArg {
+    /// Separable (diagonal) CMA-ES: the default for networks.
+    Sep,
+    /// Full-covariance CMA-ES (the paper's algorithm).
+    Full,
+}
+
+/// Which network to train.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ArchitectureArg {
+    /// The simple end-to-end policy (1,122 weights).
+    Simple,
+    /// The modular fault-tolerant policy (2,590 weights).
+    FaultTolerant,
+}
+
+/// Options of `ftnav train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// The network to train.
+    #[arg(long, value_enum, required_unless_present = "resume")]
+    pub policy: Option<ArchitectureArg>,
+    /// Generations of the main phase (paper: 1000).
+    #[arg(long, default_value_t = 1000, value_name = "N")]
+    pub generations: u64,
+    /// Generations of fine-tuning from the chosen solution with σ = 0.01.
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    pub fine_tune: u64,
+    /// Covariance model.
+    #[arg(long, value_enum, default_value_t = OptimizerArg::Sep)]
+    pub optimizer: OptimizerArg,
+    /// Master seed of the run.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
+    /// Fault scenarios drawn per training episode, comma-separated, uniformly (default:
+    /// none for the simple policy, the seven masks for the fault-tolerant one).
+    #[arg(long, value_name = "LIST")]
+    pub faults: Option<String>,
+    /// Simulator configuration file (TOML); default: the paper's setting.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Write a checkpoint every N generations.
+    #[arg(long, default_value_t = 10, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: u64,
+    /// Stop (with a checkpoint) after this many generations in this invocation; for
+    /// splitting a run over several sessions.
+    #[arg(long, value_name = "N")]
+    pub stop_after: Option<u64>,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
+    /// Continue the run checkpointed in DIR.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults"])]
+    pub resume: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }

@@ -9,6 +9,8 @@ pub enum CliError {
     Input(String),
     /// Something failed while running.
     Failure(anyhow::Error),
+    /// Stopped by Ctrl-C after saving what can be resumed.
+    Interrupted,
 }
 
 impl CliError {
@@ -17,6 +19,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Failure(_) => 1,
+            CliError::Interrupted => 130,
         }
     }
 }
@@ -26,6 +29,7 @@ impl fmt::Display for CliError {
         match self {
             CliError::Input(m) => f.write_str(m),
             CliError::Failure(e) => write!(f, "{e:#}"),
+            CliError::Interrupted => f.write_str("interrupted"),
         }
     }
 }

@@ -8,7 +8,7 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use ftnav_learn::cmaes::{Cmaes, CmaesOptions, Mode};
 
 fn optimizer(mode: Mode, dim: usize) -> Cmaes {
@@ -33,13 +33,14 @@ fn bench_mode(c: &mut Criterion, mode: Mode, dim: usize) {
     let mut es = optimizer(mode, dim);
     let mut fitness = vec![0.0; es.lambda()];
     let gap = es.eigen_gap();
-    let name =
-        format!("cmaes/{mode:?}/n={dim}/lambda=16 (per generation, gap {gap})").to_lowercase();
+    let name = format!("{mode:?}/n={dim}/lambda=16/eigen_gap={gap}").to_lowercase();
     let mut group = c.benchmark_group("cmaes");
     if mode == Mode::Full {
+        // One iteration is a whole eigen cycle (seconds at n = 2,500): few, flat samples.
         group
             .sample_size(10)
-            .measurement_time(Duration::from_secs(20));
+            .sampling_mode(SamplingMode::Flat)
+            .measurement_time(Duration::from_secs(if dim > 2_000 { 60 } else { 20 }));
     }
     group.bench_function(name, |b| {
         b.iter_custom(|iters| {

@@ -218,7 +218,7 @@ impl Trainer {
             || config
                 .faults
                 .iter()
-                .any(|(_, w)| !(*w >= 0.0) || !w.is_finite())
+                .any(|(_, w)| w.is_nan() || *w < 0.0 || !w.is_finite())
             || config.faults.iter().map(|(_, w)| w).sum::<f64>() <= 0.0
         {
             return Err(invalid(

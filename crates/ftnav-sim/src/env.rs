@@ -24,7 +24,7 @@ use crate::faults::FaultSpec;
 use crate::geom::Pose;
 use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotConfig, RobotState, WheelCommand};
-use crate::sensor::{true_ranges, SensorConfig};
+use crate::sensor::{SensorConfig, SensorRig};
 use crate::world::maze::MazeConfig;
 use crate::world::start::{sample_start_pose_with, StartError};
 use crate::world::{arena::MapError, arena::WorldSpec, QueryScratch, World};
@@ -309,6 +309,7 @@ pub struct Env {
     world_seed: Option<u64>,
     pinned: bool,
     fixed_start: Option<Pose>,
+    rig: SensorRig,
     scratch: QueryScratch,
     state: RobotState,
     faults: FaultSpec,
@@ -345,6 +346,7 @@ impl Env {
             world_seed: Some(0),
             pinned: false,
             fixed_start,
+            rig: SensorRig::new(&cfg.sensors, cfg.robot.radius),
             scratch: QueryScratch::new(),
             state: RobotState::default(),
             faults: FaultSpec::healthy(),
@@ -630,13 +632,7 @@ impl Env {
         let sensors = &self.cfg.sensors;
         let max = sensors.max_range;
         let pose = self.state.pose;
-        let truth = true_ranges(
-            &self.world,
-            &pose,
-            sensors,
-            self.cfg.robot.radius,
-            &mut self.scratch,
-        );
+        let truth = self.rig.true_ranges(&self.world, &pose, &mut self.scratch);
         let active = self.faults.active_at(self.step);
         let mut readings = [0.0; 3];
         let mut ranges = [0.0; 3];

@@ -539,8 +539,10 @@ mod tests {
         cfg.motor.time_constant = -1.0;
         let e = cfg.validate().unwrap_err().to_string();
         assert!(e.contains("`motor.time_constant`"), "{e}");
-        let mut cfg = RobotConfig::default();
-        cfg.axle_track = 0.5;
+        let cfg = RobotConfig {
+            axle_track: 0.5,
+            ..RobotConfig::default()
+        };
         assert!(cfg
             .validate()
             .unwrap_err()

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod eval;
 pub mod policies;
+pub mod train;
 
 use crate::cli::{Cli, Command};
 use crate::error::{input, CliResult};
@@ -14,6 +15,7 @@ pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Bench(args) => bench::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Train(args) => train::run(&args),
     }
 }
 

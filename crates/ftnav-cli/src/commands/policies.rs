@@ -1,28 +1,50 @@
-//! Resolving `--policy` names into policies.
+//! Resolving `--policy` names into policies: built-in ones, the shipped learned ones, and
+//! policy files.
 
 use crate::error::{input, CliResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
+use ftnav_learn::policy::file::PolicyFile;
 use ftnav_learn::policy::Policy;
+use std::path::Path;
 
 /// The built-in policy names.
-pub const POLICY_NAMES: [&str; 1] = ["braitenberg"];
+pub const POLICY_NAMES: [&str; 3] = ["braitenberg", "simple", "fault-tolerant"];
+
+/// The shipped simple policy (`policies/simple.json`), embedded at build time.
+const SHIPPED_SIMPLE: &str = include_str!("../../../../policies/simple.json");
+/// The shipped fault-tolerant policy (`policies/fault-tolerant.json`).
+const SHIPPED_FAULT_TOLERANT: &str = include_str!("../../../../policies/fault-tolerant.json");
+
+/// The shipped policy file of a learned policy name.
+pub fn shipped(name: &str) -> Option<PolicyFile> {
+    let (text, path) = match name {
+        "simple" => (SHIPPED_SIMPLE, "policies/simple.json"),
+        "fault-tolerant" => (SHIPPED_FAULT_TOLERANT, "policies/fault-tolerant.json"),
+        _ => return None,
+    };
+    Some(PolicyFile::from_json(text, path).expect("shipped policies are valid"))
+}
 
 /// Parses a comma-separated `--policy` list.
 pub fn resolve_policies(list: &str) -> CliResult<Vec<Box<dyn Policy>>> {
-    let mut out = Vec::new();
-    for name in list.split(',').map(str::trim) {
-        out.push(resolve_policy(name)?);
-    }
-    Ok(out)
+    list.split(',').map(str::trim).map(resolve_policy).collect()
 }
 
-/// One policy by name.
+/// One policy by name or policy-file path.
 pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
-    match name {
-        "braitenberg" => Ok(Box::new(Braitenberg::default())),
-        other => Err(input(format!(
-            "--policy: unknown policy `{other}`; valid: {}",
-            POLICY_NAMES.join(", ")
-        ))),
+    if name == "braitenberg" {
+        return Ok(Box::new(Braitenberg::default()));
     }
+    if let Some(file) = shipped(name) {
+        return Ok(file.policy());
+    }
+    if name.ends_with(".json") || Path::new(name).exists() {
+        let file =
+            PolicyFile::load(Path::new(name)).map_err(|e| input(format!("--policy: {e}")))?;
+        return Ok(file.policy());
+    }
+    Err(input(format!(
+        "--policy: unknown policy `{name}`; valid: {}, or a policy file (FILE.json)",
+        POLICY_NAMES.join(", ")
+    )))
 }

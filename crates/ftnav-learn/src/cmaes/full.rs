@@ -340,8 +340,8 @@ mod tests {
         // Whitening B z.
         let mut w = vec![0.0; n];
         cov.whiten(&z[n..], &mut w);
-        for i in 0..n {
-            assert!((w[i] - cov.b[3 * n + i]).abs() < 1e-15);
+        for (wi, bi) in w.iter().zip(&cov.b[3 * n..]) {
+            assert!((wi - bi).abs() < 1e-15);
         }
     }
 

@@ -112,7 +112,7 @@ impl CmaesOptions {
         if !(self.tol_x.is_finite() && self.tol_x >= 0.0) {
             return bad("tol_x", "must be finite and >= 0");
         }
-        if !(self.max_condition > 1.0) {
+        if self.max_condition.is_nan() || self.max_condition <= 1.0 {
             return bad("max_condition", "must be > 1 (infinity disables the check)");
         }
         if self.eigen_gap == Some(0) {

@@ -128,9 +128,9 @@ mod tests {
             0.5 + 0.1 * 4.0 + 0.0 + 0.3 * 4.0,
             0.5 + 0.1 * 0.25 + 0.2 * 16.0 + 0.3 * 9.0,
         ];
-        for i in 0..3 {
-            assert!((cov.variance(i) - expect[i]).abs() < 1e-15);
-            assert_eq!(cov.d[i], expect[i].sqrt());
+        for (i, want) in expect.iter().enumerate() {
+            assert!((cov.variance(i) - want).abs() < 1e-15);
+            assert_eq!(cov.d[i], want.sqrt());
         }
         let (lo, hi) = cov.axis_range();
         assert_eq!((lo, hi), (expect[0].sqrt(), expect[2].sqrt()));

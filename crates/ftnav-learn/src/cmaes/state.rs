@@ -159,8 +159,18 @@ mod tests {
         let mut es = Cmaes::new(opts, &[0.0; 5]).unwrap();
         step(&mut es);
         let pop = es.ask().to_vec();
-        let back: Cmaes = serde_json::from_str(&serde_json::to_string(&es).unwrap()).unwrap();
+        let mut back: Cmaes = serde_json::from_str(&serde_json::to_string(&es).unwrap()).unwrap();
         assert_eq!(back.population(), Some(pop.as_slice()));
+        // Telling both the same fitness leaves them in the same state.
+        let fitness: Vec<f64> = (0..es.lambda()).map(|k| ((k * 7) % 5) as f64).collect();
+        es.tell(&fitness).unwrap();
+        back.tell(&fitness).unwrap();
+        step(&mut es);
+        step(&mut back);
+        assert_eq!(
+            serde_json::to_string(&back).unwrap(),
+            serde_json::to_string(&es).unwrap()
+        );
     }
 
     #[test]

@@ -95,7 +95,7 @@ mod tests {
         let params = [1.0, 2.0, -1.0, 0.5, 0.1, -0.2, 2.0, -1.0, 0.3];
         let x = [0.5, -0.25];
         let h1 = (1.0f64 * 0.5 + 2.0 * -0.25 + 0.1).tanh();
-        let h2 = (-1.0f64 * 0.5 + 0.5 * -0.25 - 0.2).tanh();
+        let h2 = (-0.5f64 + 0.5 * -0.25 - 0.2).tanh();
         let want = 2.0 * h1 - h2 + 0.3;
         let mut s = MlpScratch::default();
         let out = forward(&shape, &params, &x, &mut s);

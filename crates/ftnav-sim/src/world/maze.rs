@@ -1,13 +1,15 @@
-//! Perfect mazes: uniformly random spanning trees of a grid of cells, drawn from a seed.
+//! Perfect mazes: random spanning trees of a grid of cells, drawn from a seed.
 //!
 //! The arena `[0, width] × [0, height]` (origin at the lower-left corner) is split into
 //! `cols × rows` cells. Walls lie on the cell borders and the outer boundary is closed. The
 //! open borders (passages) form a spanning tree of the 4-connected cell graph, so every cell
 //! is reachable from every other one along exactly one loop-free route.
 //!
-//! The tree is drawn with Wilson's algorithm (loop-erased random walks), which samples every
-//! spanning tree with the same probability: unlike depth-first or Prim-style generators it
-//! favours neither long corridors nor many short dead ends.
+//! Two generators are offered ([`MazeAlgorithm`]): the randomised depth-first search
+//! ("recursive backtracker", the default), whose long winding corridors and few dead ends
+//! match the mazes the paper's policies were trained and tested in, and Wilson's algorithm
+//! (loop-erased random walks), which samples every spanning tree with the same probability
+//! and so favours neither long corridors nor many short dead ends.
 
 use crate::config::{check_int, check_positive, ConfigError};
 use crate::geom::{Segment, Vec2};
@@ -26,6 +28,40 @@ pub const MAX_ARENA_SIDE: f64 = 1000.0;
 /// Stream tag separating the maze stream from other streams drawn from the same seed.
 const MAZE_STREAM: u64 = 0x6d61_7a65; // "maze"
 
+/// Randomised depth-first search from cell 0: at each step, go to a uniformly chosen
+/// unvisited neighbour, or back up when there is none.
+fn backtracker(open: &mut [u8], exits: &[u8], step: [isize; 4], rng: &mut crate::rng::SimRng) {
+    use rand::Rng;
+    let n = open.len();
+    let mut visited = vec![false; n];
+    let mut stack = Vec::with_capacity(n);
+    visited[0] = true;
+    stack.push(0usize);
+    while let Some(&c) = stack.last() {
+        let mut choices = [0u8; 4];
+        let mut k = 0;
+        for d in 0..4u8 {
+            if exits[c] >> d & 1 != 0 {
+                let next = c.wrapping_add_signed(step[d as usize]);
+                if !visited[next] {
+                    choices[k] = d;
+                    k += 1;
+                }
+            }
+        }
+        if k == 0 {
+            stack.pop();
+            continue;
+        }
+        let d = choices[rng.random_range(0..k)];
+        let next = c.wrapping_add_signed(step[d as usize]);
+        open[c] |= 1 << d;
+        open[next] |= 1 << ((d + 2) & 3);
+        visited[next] = true;
+        stack.push(next);
+    }
+}
+
 /// Marks a cell that belongs to the tree in the scratch array of Wilson's algorithm.
 const IN_TREE: u8 = 0xff;
 
@@ -41,6 +77,21 @@ pub struct MazeConfig {
     pub width: f64,
     /// Arena height along y (metres), in (0, 1000]. Default 4.0.
     pub height: f64,
+    /// How the spanning tree is drawn. Default `backtracker`.
+    pub algorithm: MazeAlgorithm,
+}
+
+/// The algorithm that draws a maze's spanning tree. Both give perfect mazes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MazeAlgorithm {
+    /// Randomised depth-first search (the "recursive backtracker"): long winding corridors
+    /// and few dead ends — the classic maze generator.
+    #[default]
+    Backtracker,
+    /// Wilson's algorithm (loop-erased random walks): uniform over all spanning trees,
+    /// with many short dead ends.
+    Wilson,
 }
 
 impl Default for MazeConfig {
@@ -50,6 +101,7 @@ impl Default for MazeConfig {
             rows: 7,
             width: 8.0,
             height: 4.0,
+            algorithm: MazeAlgorithm::default(),
         }
     }
 }
@@ -198,6 +250,16 @@ impl Maze {
             );
         }
         let step = [1isize, cols as isize, -1, -(cols as isize)];
+        if cfg.algorithm == MazeAlgorithm::Backtracker {
+            backtracker(&mut open, &exits, step, &mut rng);
+            return Maze {
+                cols,
+                rows,
+                width: cfg.width,
+                height: cfg.height,
+                open,
+            };
+        }
         // Per cell: IN_TREE, or the direction last taken out of it by the current walk, so
         // that following the directions from the walk's start traces its loop erasure.
         let mut walk = vec![0u8; n];
@@ -367,6 +429,7 @@ mod tests {
             rows,
             width,
             height,
+            ..MazeConfig::default()
         }
     }
 
@@ -499,10 +562,38 @@ mod tests {
 
     #[test]
     fn mazes_are_perfect_for_many_seeds() {
-        let c = MazeConfig::default();
-        for seed in 0..500 {
-            check_maze(&Maze::generate(&c, seed));
+        for algorithm in [MazeAlgorithm::Backtracker, MazeAlgorithm::Wilson] {
+            let c = MazeConfig {
+                algorithm,
+                ..MazeConfig::default()
+            };
+            for seed in 0..500 {
+                check_maze(&Maze::generate(&c, seed));
+            }
         }
+    }
+
+    #[test]
+    fn backtracker_mazes_have_fewer_dead_ends_than_uniform_ones() {
+        // Dead ends: cells with one passage. DFS mazes are known to have about 10 % of
+        // cells as dead ends, uniform spanning trees about 30 %.
+        let dead_ends = |algorithm| {
+            let c = MazeConfig {
+                algorithm,
+                ..MazeConfig::default()
+            };
+            (0..200)
+                .map(|seed| {
+                    let m = Maze::generate(&c, seed);
+                    m.open.iter().filter(|o| o.count_ones() == 1).count()
+                })
+                .sum::<usize>()
+        };
+        let (dfs, wilson) = (
+            dead_ends(MazeAlgorithm::Backtracker),
+            dead_ends(MazeAlgorithm::Wilson),
+        );
+        assert!(dfs * 2 < wilson, "dfs {dfs} wilson {wilson}");
     }
 
     #[test]
@@ -515,7 +606,13 @@ mod tests {
             (9, 1, 4.0, 0.5),
         ] {
             for seed in 0..20 {
-                check_maze(&Maze::generate(&cfg(cols, rows, width, height), seed));
+                for algorithm in [MazeAlgorithm::Backtracker, MazeAlgorithm::Wilson] {
+                    let c = MazeConfig {
+                        algorithm,
+                        ..cfg(cols, rows, width, height)
+                    };
+                    check_maze(&Maze::generate(&c, seed));
+                }
             }
         }
     }
@@ -573,7 +670,10 @@ mod tests {
     fn spanning_trees_are_uniform() {
         // The 3 × 2 grid graph (a ladder of three rungs) has exactly 15 spanning trees, so
         // each should come up in 1/15 of the draws: 1000 of 15 000, σ ≈ 31.
-        let c = cfg(3, 2, 3.0, 2.0);
+        let c = MazeConfig {
+            algorithm: MazeAlgorithm::Wilson,
+            ..cfg(3, 2, 3.0, 2.0)
+        };
         let mut counts = std::collections::BTreeMap::new();
         for seed in 0..15_000 {
             *counts.entry(Maze::generate(&c, seed).open).or_insert(0u32) += 1;

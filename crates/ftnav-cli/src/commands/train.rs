@@ -1,0 +1,207 @@
+//! `ftnav train`: CMA-ES training with checkpoints and resume.
+
+use super::eval::parse_faults;
+use super::{load_sim_config, prepare_out_dir, thread_pool};
+use crate::cli::{ArchitectureArg, OptimizerArg, TrainArgs};
+use crate::error::{input, CliError, CliResult};
+use crate::output::{write_atomic, write_json};
+use crate::progress;
+use ftnav_learn::cmaes::Mode;
+use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
+use ftnav_learn::train::{TrainConfig, Trainer};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Format tag of checkpoint files.
+const CHECKPOINT_FORMAT: &str = "ftnav-checkpoint";
+/// Layout version of checkpoint files.
+const CHECKPOINT_VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    format: String,
+    format_version: u32,
+    ftnav_version: String,
+    trainer: Trainer,
+}
+
+fn checkpoint_path(dir: &Path) -> PathBuf {
+    dir.join("checkpoint.json")
+}
+
+fn load_checkpoint(dir: &Path) -> CliResult<Trainer> {
+    let path = checkpoint_path(dir);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| input(format!("--resume: cannot read {}: {e}", path.display())))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        input(format!(
+            "--resume: {} is not valid JSON: {e}",
+            path.display()
+        ))
+    })?;
+    if value.get("format").and_then(|f| f.as_str()) != Some(CHECKPOINT_FORMAT) {
+        return Err(input(format!(
+            "--resume: {} is not an ftnav checkpoint",
+            path.display()
+        )));
+    }
+    let version = value.get("format_version").and_then(|v| v.as_u64());
+    if version != Some(u64::from(CHECKPOINT_VERSION)) {
+        return Err(input(format!(
+            "--resume: {} has checkpoint version {:?}; this ftnav reads version {CHECKPOINT_VERSION}",
+            path.display(),
+            version
+        )));
+    }
+    let cp: Checkpoint = serde_json::from_value(value)
+        .map_err(|e| input(format!("--resume: {} is damaged: {e}", path.display())))?;
+    let mut trainer = cp.trainer;
+    trainer
+        .after_resume()
+        .map_err(|e| input(format!("--resume: {}: {e}", path.display())))?;
+    Ok(trainer)
+}
+
+fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
+    let cp = Checkpoint {
+        format: CHECKPOINT_FORMAT.into(),
+        format_version: CHECKPOINT_VERSION,
+        ftnav_version: env!("CARGO_PKG_VERSION").into(),
+        trainer,
+    };
+    // Compact JSON: the full covariance can hold millions of numbers.
+    let text = serde_json::to_vec(&cp).map_err(|e| CliError::Failure(e.into()))?;
+    write_atomic(&checkpoint_path(dir), &text)?;
+    write_atomic(
+        &dir.join("training.csv"),
+        cp.trainer.training_csv().as_bytes(),
+    )?;
+    Ok(cp.trainer)
+}
+
+/// The policy file of a finished (or stopped) run.
+pub fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
+    let chosen = trainer.chosen()?;
+    let cfg = trainer.config();
+    Some(PolicyFile {
+        format: POLICY_FORMAT.into(),
+        format_version: POLICY_FORMAT_VERSION,
+        ftnav_version: env!("CARGO_PKG_VERSION").into(),
+        architecture: cfg.architecture,
+        parameter_count: chosen.weights.len(),
+        weights: chosen.weights.clone(),
+        seed: cfg.seed,
+        generation: trainer.generation(),
+        score: chosen.score,
+        config: serde_json::json!({ "train": cfg, "sim": trainer.sim() }),
+    })
+}
+
+fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
+    let arch = match args.policy {
+        Some(ArchitectureArg::Simple) => Architecture::Simple,
+        Some(ArchitectureArg::FaultTolerant) => Architecture::FaultTolerant,
+        None => return Err(input("--policy is required (simple or fault-tolerant)")),
+    };
+    let sim = load_sim_config(args.config.as_deref())?;
+    let mut cfg = TrainConfig::paper(arch);
+    cfg.generations = args.generations;
+    cfg.fine_tune_generations = args.fine_tune;
+    cfg.seed = args.seed;
+    cfg.optimizer = match args.optimizer {
+        OptimizerArg::Sep => Mode::Separable,
+        OptimizerArg::Full => Mode::Full,
+    };
+    if let Some(list) = &args.faults {
+        cfg.faults = parse_faults(list)?
+            .into_iter()
+            .map(|s| (s.name, 1.0))
+            .collect();
+    }
+    prepare_out_dir(out)?;
+    Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))
+}
+
+/// Runs `ftnav train`.
+pub fn run(args: &TrainArgs) -> CliResult {
+    let (dir, mut trainer) = match &args.resume {
+        Some(dir) => (dir.clone(), load_checkpoint(dir)?),
+        None => {
+            let out = args
+                .out
+                .clone()
+                .ok_or_else(|| input("--out DIR is required"))?;
+            let t = new_trainer(args, &out)?;
+            (out, t)
+        }
+    };
+    let pool = thread_pool(args.threads)?;
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        // A second handler cannot be installed (tests call run twice): ignore that error.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let total = trainer.total_generations();
+    let bar = progress::bar(total, "training", args.quiet);
+    bar.set_position(trainer.generation());
+    let mut ran = 0u64;
+    let mut stopped_early = false;
+    while !trainer.is_done() {
+        let record = pool
+            .install(|| trainer.step())
+            .map_err(|e| CliError::Failure(e.into()))?;
+        if let Some(r) = record {
+            ran += 1;
+            bar.set_position(r.generation);
+            bar.set_message(format!(
+                "{} best {:.1} mean {:.1} σ {:.4}",
+                r.phase.name(),
+                r.best,
+                r.mean,
+                r.sigma
+            ));
+        }
+        let stop = interrupted.load(Ordering::SeqCst) || args.stop_after.is_some_and(|n| ran >= n);
+        if stop || trainer.generation() % args.checkpoint_every == 0 {
+            trainer = save_checkpoint(&dir, trainer)?;
+        }
+        if stop && !trainer.is_done() {
+            stopped_early = true;
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    trainer = save_checkpoint(&dir, trainer)?;
+    if stopped_early {
+        let how = format!("ftnav train --resume {}", dir.display());
+        if interrupted.load(Ordering::SeqCst) {
+            eprintln!(
+                "interrupted at generation {}; continue with: {how}",
+                trainer.generation()
+            );
+            return Err(CliError::Interrupted);
+        }
+        eprintln!(
+            "stopped at generation {}; continue with: {how}",
+            trainer.generation()
+        );
+        return Ok(());
+    }
+    let file = policy_file(&trainer).ok_or_else(|| {
+        CliError::Failure(anyhow::anyhow!("the run ended without a chosen solution"))
+    })?;
+    write_json(&dir.join("policy.json"), &file)?;
+    if !args.quiet {
+        eprintln!(
+            "trained {} policy: validation mean return {:.2} after {} generations; wrote {}",
+            file.architecture.name(),
+            file.score,
+            file.generation,
+            dir.join("policy.json").display()
+        );
+    }
+    Ok(())
+}

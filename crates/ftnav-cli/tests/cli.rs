@@ -1,0 +1,255 @@
+//! Integration tests of the `ftnav` binary: outputs, determinism across thread counts,
+//! and one clear error line (exit code 2, nothing written) for each kind of bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn ftnav(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ftnav"))
+        .args(args)
+        .output()
+        .expect("the ftnav binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ftnav-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Files in a folder (none if it does not exist).
+fn files_in(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn results_without_timing(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let obj = v.as_object_mut().unwrap();
+    obj.remove("timing");
+    obj.remove("command_line");
+    v
+}
+
+#[test]
+fn eval_results_are_identical_for_one_and_two_threads() {
+    let a = tmp("threads1");
+    let b = tmp("threads2");
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let o = ftnav(&[
+            "eval",
+            "--policy",
+            "braitenberg",
+            "--faults",
+            "none,front,sides",
+            "--episodes",
+            "12",
+            "--held-out",
+            "1",
+            "--threads",
+            threads,
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(results_without_timing(&a), results_without_timing(&b));
+    for f in ["episodes.csv", "trajectories.json"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn results_json_has_the_documented_keys() {
+    let dir = tmp("keys");
+    let o = ftnav(&[
+        "eval",
+        "--faults",
+        "none",
+        "--episodes",
+        "5",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = results_without_timing(&dir);
+    for key in [
+        "ftnav_version",
+        "config",
+        "seeds",
+        "results",
+        "held_out_results",
+    ] {
+        assert!(v.get(key).is_some(), "top-level key {key}");
+    }
+    let entry = &v["results"][0];
+    let mut keys: Vec<&str> = entry
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    keys.sort_unstable();
+    let mut want = vec![
+        "policy",
+        "fault",
+        "episodes",
+        "maze_seeds",
+        "survival_rate",
+        "survival_ci95",
+        "steps_survived",
+        "seconds_survived",
+        "distance_m",
+        "coverage_cells",
+        "mean_return",
+        "coverage_map",
+    ];
+    want.sort_unstable();
+    assert_eq!(keys, want);
+    assert_eq!(entry["episodes"], 5);
+    assert_eq!(entry["coverage_map"].as_array().unwrap().len(), 80 * 40);
+    assert_eq!(
+        entry["steps_survived"]["histogram"]["counts"]
+            .as_array()
+            .unwrap()
+            .len(),
+        6
+    );
+    // Braitenberg runs 240 one-second steps: bins of 40 steps.
+    assert_eq!(entry["steps_survived"]["histogram"]["bin_width"], 40.0);
+    let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 5);
+}
+
+/// Runs a bad command: exit code 2, a one-line message that mentions `needle`, and
+/// nothing left in the output folder.
+fn assert_bad_input(args: &[&str], out: &Path, needle: &str) {
+    let o = ftnav(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains(needle), "{args:?}: `{needle}` not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let visible: Vec<String> = files_in(out)
+        .into_iter()
+        .filter(|f| !f.starts_with('.'))
+        .collect();
+    assert!(visible.is_empty(), "{args:?} left {visible:?}");
+}
+
+#[test]
+fn unknown_policy_lists_the_valid_ones() {
+    let out = tmp("bad-policy");
+    let o = out.to_str().unwrap();
+    assert_bad_input(
+        &["eval", "--policy", "braitenburg", "--out", o],
+        &out,
+        "braitenberg",
+    );
+}
+
+#[test]
+fn unknown_fault_lists_the_valid_ones() {
+    let out = tmp("bad-fault");
+    let o = out.to_str().unwrap();
+    assert_bad_input(
+        &["eval", "--faults", "none,frnot", "--out", o],
+        &out,
+        "front+right",
+    );
+}
+
+#[test]
+fn zero_or_negative_episodes_are_rejected() {
+    let out = tmp("bad-episodes");
+    let o = out.to_str().unwrap();
+    assert_bad_input(&["eval", "--episodes", "0", "--out", o], &out, "--episodes");
+    assert_bad_input(
+        &["eval", "--episodes", "-3", "--out", o],
+        &out,
+        "--episodes",
+    );
+}
+
+#[test]
+fn missing_or_malformed_config_names_the_file() {
+    let out = tmp("bad-config");
+    let o = out.to_str().unwrap();
+    assert_bad_input(
+        &["eval", "--config", "/nonexistent/ftnav.toml", "--out", o],
+        &out,
+        "/nonexistent/ftnav.toml",
+    );
+    let cfg = std::env::temp_dir().join(format!("ftnav-bad-{}.toml", std::process::id()));
+    std::fs::write(&cfg, "[robot]\nradius = -1.0\n").unwrap();
+    assert_bad_input(
+        &["eval", "--config", cfg.to_str().unwrap(), "--out", o],
+        &out,
+        "robot.radius",
+    );
+    std::fs::write(&cfg, "[robot]\nwheels = 3\n").unwrap();
+    assert_bad_input(
+        &["eval", "--config", cfg.to_str().unwrap(), "--out", o],
+        &out,
+        "wheels",
+    );
+    std::fs::write(&cfg, "this is not toml [").unwrap();
+    assert_bad_input(
+        &["eval", "--config", cfg.to_str().unwrap(), "--out", o],
+        &out,
+        cfg.to_str().unwrap(),
+    );
+    let _ = std::fs::remove_file(cfg);
+}
+
+#[test]
+fn unwritable_output_folder_is_rejected() {
+    // A folder below a regular file can never be created.
+    let file = std::env::temp_dir().join(format!("ftnav-file-{}", std::process::id()));
+    std::fs::write(&file, b"x").unwrap();
+    let out = file.join("results");
+    assert_bad_input(&["eval", "--out", out.to_str().unwrap()], &out, "--out");
+    let _ = std::fs::remove_file(file);
+}
+
+#[test]
+fn help_explains_the_commands() {
+    let o = ftnav(&["--help"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for cmd in ["bench", "eval", "train"] {
+        assert!(text.contains(cmd), "{cmd} missing from --help");
+    }
+    let o = ftnav(&["eval", "--help"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("--held-out"));
+}
+
+#[test]
+fn bench_json_reports_the_documented_fields() {
+    let o = ftnav(&["bench", "--json", "--episodes", "20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "episodes_per_s_1thread",
+        "episodes_per_s_all_threads",
+        "physics_steps_per_s",
+    ] {
+        assert!(v[key].as_f64().is_some_and(|x| x > 0.0), "{key}: {v}");
+    }
+    assert_eq!(v["collided_episodes"], 0);
+}

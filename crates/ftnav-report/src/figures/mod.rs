@@ -1,0 +1,364 @@
+//! Figures of the report, each written as `<stem>.svg` and `<stem>.png` into a folder.
+//!
+//! | file | figures |
+//! |---|---|
+//! | [`histogram`] | steps survived, one series or several side by side |
+//! | [`boxplot`] | distance per episode, Tukey whiskers, optional mean markers |
+//! | [`heatmap`] | coverage maps with a log colour scale and the maze walls on top |
+//! | [`trajectory`] | example trajectories with the sensor cones at some reading poses |
+//! | [`training`] | best and mean return per generation, the fine-tuning phase shaded |
+//! | [`survival`] | survival rates with Wilson 95 % error bars |
+//!
+//! Every function checks its input first (an empty or inconsistent input is a
+//! [`FigureError`], never a panic), then draws the same picture twice: into an SVG string
+//! (returned, for inlining into the HTML report; text uses the generic `sans-serif` family
+//! so it renders anywhere) and into a PNG of the same pixel size, whose text is rasterised
+//! with the bundled DejaVu Sans (no system font is read). Both files are written
+//! atomically (a temporary file in the same folder, then a rename).
+
+pub mod boxplot;
+pub mod heatmap;
+pub mod histogram;
+pub mod survival;
+pub mod training;
+pub mod trajectory;
+
+
+
+pub use histogram::{steps_histogram, steps_histograms};
+
+
+
+
+use ftnav_sim::geom::Aabb;
+use ftnav_sim::World;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+use thiserror::Error;
+
+/// The bundled font (DejaVu Sans; its licence is `assets/DejaVuSans-LICENSE.txt`).
+const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// The font family every figure asks for: generic in SVG, the bundled font in PNG.
+pub(crate) const FONT: &str = "sans-serif";
+
+/// A figure written to disk.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Figure {
+    /// The SVG document (starts with `<svg`, ends with `</svg>`), for inlining.
+    pub svg: String,
+    /// Where the SVG was written (`<dir>/<stem>.svg`).
+    pub svg_path: PathBuf,
+    /// Where the PNG was written (`<dir>/<stem>.png`), same pixel size as the SVG.
+    pub png_path: PathBuf,
+}
+
+/// Why a figure could not be made.
+#[derive(Debug, Error)]
+pub enum FigureError {
+    /// Nothing to draw.
+    #[error("{what}: nothing to draw")]
+    Empty {
+        /// The empty input.
+        what: &'static str,
+    },
+    /// An input whose length does not match the others (or its stated shape).
+    #[error("{what}: expected {expected} values, got {actual}")]
+    SizeMismatch {
+        /// The offending input.
+        what: &'static str,
+        /// The length it should have.
+        expected: usize,
+        /// The length it has.
+        actual: usize,
+    },
+    /// A NaN or infinite value where a number is drawn.
+    #[error("{what} contains a value that is not finite")]
+    NonFinite {
+        /// The offending input.
+        what: &'static str,
+    },
+    /// Any other invalid input.
+    #[error("{what}: {message}")]
+    Invalid {
+        /// The offending input.
+        what: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The file stem is empty, has a path separator or starts with a dot.
+    #[error("invalid figure file stem {stem:?}: use a plain name such as \"coverage-simple\"")]
+    BadStem {
+        /// The stem given.
+        stem: String,
+    },
+    /// A file or folder could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The bundled font could not be parsed (a broken build).
+    #[error("the bundled font could not be loaded")]
+    Font,
+    /// The drawing backend failed.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+/// The result of drawing onto a backend; any backend error becomes [`FigureError::Draw`].
+pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// A validated picture that can be drawn onto any plotters backend.
+pub(crate) trait Plot {
+    /// Canvas size in pixels (width, height).
+    fn size(&self) -> (u32, u32);
+    /// Draws onto `root` (already filled white).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Colour-blind-safe series colours (Okabe–Ito, without the yellow that vanishes on white).
+pub(crate) const PALETTE: [RGBColor; 7] = [
+    RGBColor(0x00, 0x72, 0xB2),
+    RGBColor(0xD5, 0x5E, 0x00),
+    RGBColor(0x00, 0x9E, 0x73),
+    RGBColor(0xCC, 0x79, 0xA7),
+    RGBColor(0xE6, 0x9F, 0x00),
+    RGBColor(0x56, 0xB4, 0xE9),
+    RGBColor(0x33, 0x33, 0x33),
+];
+
+/// The colour of series `i` (cycling through [`PALETTE`]).
+pub(crate) fn series_colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Font sizes (pixels) of titles, axis descriptions, tick labels and annotations.
+pub(crate) const TITLE_PX: u32 = 22;
+pub(crate) const LABEL_PX: u32 = 16;
+pub(crate) const TICK_PX: u32 = 13;
+
+/// Registers the bundled font once per process under the generic family name.
+fn ensure_font() -> Result<(), FigureError> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(FigureError::Font)
+    }
+}
+
+fn check_stem(stem: &str) -> Result<(), FigureError> {
+    let bad = stem.is_empty()
+        || stem.starts_with('.')
+        || stem.contains(['/', '\\', '\0'])
+        || stem.chars().any(char::is_control);
+    if bad {
+        return Err(FigureError::BadStem {
+            stem: stem.to_owned(),
+        });
+    }
+    Ok(())
+}
+
+fn draw_error(e: impl std::fmt::Display) -> FigureError {
+    FigureError::Draw(e.to_string())
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> FigureError + '_ {
+    move |source| FigureError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A fresh temporary path in `dir` ending in `.<ext>` (distinct across threads).
+fn temp_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    dir.join(format!(".{stem}.{}-{n}.tmp.{ext}", std::process::id()))
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), std::io::Error> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = temp_path(&dir, &name, "part");
+    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Draws `plot` as SVG and PNG into `dir` (created if missing).
+pub(crate) fn render(dir: &Path, stem: &str, plot: &impl Plot) -> Result<Figure, FigureError> {
+    check_stem(stem)?;
+    ensure_font()?;
+    let size = plot.size();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        plot.draw(&root).map_err(draw_error)?;
+        root.present().map_err(draw_error)?;
+    }
+    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    write_atomic(&svg_path, svg.as_bytes()).map_err(io_error(&svg_path))?;
+    let png_path = dir.join(format!("{stem}.png"));
+    let tmp = temp_path(dir, stem, "png");
+    let drawn = draw_png(&tmp, size, plot);
+    let moved = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(io_error(&png_path)));
+    if moved.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    moved?;
+    Ok(Figure {
+        svg,
+        svg_path,
+        png_path,
+    })
+}
+
+fn draw_png(path: &Path, size: (u32, u32), plot: &impl Plot) -> Result<(), FigureError> {
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_error)?;
+    plot.draw(&root).map_err(draw_error)?;
+    root.present().map_err(draw_error)
+}
+
+/// Fails unless every value is finite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), FigureError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(FigureError::NonFinite { what })
+    }
+}
+
+/// Fails on an empty slice.
+pub(crate) fn check_non_empty<T>(what: &'static str, items: &[T]) -> Result<(), FigureError> {
+    if items.is_empty() {
+        Err(FigureError::Empty { what })
+    } else {
+        Ok(())
+    }
+}
+
+/// The area a map figure shows: the world's walls with a small margin around them.
+pub(crate) fn map_view(world: &World) -> Aabb {
+    world.bounds().inflated(0.05)
+}
+
+/// Pixel height of a map plot `width` pixels wide, at equal scale on both axes.
+pub(crate) fn map_plot_height(view: &Aabb, width: u32) -> u32 {
+    let ratio = view.height() / view.width();
+    (f64::from(width) * ratio).round().clamp(40.0, 4000.0) as u32
+}
+
+/// The walls of `world` as black lines in a chart whose coordinates are metres.
+pub(crate) fn wall_elements(world: &World) -> Vec<PathElement<(f64, f64)>> {
+    world
+        .segments()
+        .iter()
+        .map(|s| PathElement::new(vec![(s.a.x, s.a.y), (s.b.x, s.b.y)], BLACK.stroke_width(2)))
+        .collect()
+}
+
+/// Draws `text` centred horizontally at the top of `area`.
+pub(crate) fn draw_heading<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    px: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = area.dim_in_pixel();
+    let style = TextStyle::from((FONT, px).into_font())
+        .color(&BLACK)
+        .pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Top,
+        ));
+    area.draw_text(text, &style, (w as i32 / 2, 6))?;
+    Ok(())
+}
+
+/// Formats a number for a tick label: integers without decimals, others with up to two.
+pub(crate) fn tick(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{:.0}", v)
+    } else {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod testutil;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stems_with_separators_or_dots_are_refused() {
+        for stem in ["", ".hidden", "a/b", "a\\b", "a\nb"] {
+            assert!(matches!(check_stem(stem), Err(FigureError::BadStem { .. })), "{stem:?}");
+        }
+        assert!(check_stem("coverage-simple_1").is_ok());
+    }
+
+    #[test]
+    fn bundled_font_registers() {
+        ensure_font().unwrap();
+        ensure_font().unwrap();
+    }
+
+    #[test]
+    fn ticks_drop_needless_decimals() {
+        assert_eq!(tick(10.0), "10");
+        assert_eq!(tick(8.5), "8.5");
+        assert_eq!(tick(0.125), "0.13");
+        assert_eq!(tick(-2.0), "-2");
+    }
+
+    #[test]
+    fn atomic_write_replaces_the_file_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.txt");
+        write_atomic(&path, b"one").unwrap();
+        write_atomic(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn map_height_keeps_the_aspect_ratio() {
+        let view = Aabb::new(
+            ftnav_sim::Vec2::new(0.0, 0.0),
+            ftnav_sim::Vec2::new(8.0, 4.0),
+        );
+        assert_eq!(map_plot_height(&view, 800), 400);
+    }
+}
