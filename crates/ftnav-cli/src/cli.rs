@@ -34,6 +34,14 @@ pub enum Command {
     /// DIR/checkpoint.json; `ftnav train --resume DIR` continues an interrupted run and ends
     /// bit-identical to an uninterrupted one. Ctrl-C writes a checkpoint and stops.
     Train(TrainArgs),
+    /// Reproduce the paper's experiments end to end and write an HTML report.
+    ///
+    /// Trains both learned policies with the paper's settings (or takes the shipped ones
+    /// with --pretrained), evaluates Braitenberg, simple and fault-tolerant in all seven
+    /// fault scenarios on the test maze and held-out mazes, runs the arena transfer
+    /// experiments and the robustness study, and writes DIR/report.html, DIR/figures/,
+    /// DIR/results.json and the claims table.
+    Reproduce(ReproduceArgs),
 }
 
 /// Options of `ftnav bench`.
@@ -54,6 +62,25 @@ pub struct BenchArgs {
     /// Simulator configuration file (TOML); default: the paper's setting.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// What to measure: the simulator, training generations, and the optimizer alone.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "sim,training,optimizer"
+    )]
+    pub sections: Vec<BenchSection>,
+}
+
+/// A part of `ftnav bench`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchSection {
+    /// Full-length episodes per second, physics steps per second.
+    Sim,
+    /// Seconds per training generation (16 candidates × 8 episodes) of both policies.
+    Training,
+    /// CMA-ES ask + tell per generation, both modes, n = 1,122 and 2,500.
+    Optimizer,
 }
 
 /// Default seed of the fixed test maze.
@@ -168,6 +195,30 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Options of `ftnav reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// A small run (short training, fewer episodes and mazes) that finishes in under a
+    /// minute: for trying the pipeline, not for conclusions.
+    #[arg(long)]
+    pub quick: bool,
+    /// Use the shipped trained policies instead of training.
+    #[arg(long)]
+    pub pretrained: bool,
+    /// Output folder (created if missing). Training resumes from DIR/train if present.
+    #[arg(long, value_name = "DIR", default_value = "reproduce")]
+    pub out: PathBuf,
+    /// Master seed of training and evaluation.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
 }

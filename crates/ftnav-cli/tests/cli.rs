@@ -241,7 +241,7 @@ fn help_explains_the_commands() {
 
 #[test]
 fn bench_json_reports_the_documented_fields() {
-    let o = ftnav(&["bench", "--json", "--episodes", "20"]);
+    let o = ftnav(&["bench", "--json", "--episodes", "20", "--sections", "sim"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for key in [

@@ -35,6 +35,10 @@ pub struct EvalProtocol {
     pub seed: u64,
     /// Episodes whose trajectory is recorded, per scenario (the first ones of the first maze).
     pub trajectories: u32,
+    /// Policy steps per episode instead of the policy's own (for example 13 steps of 7 s
+    /// for the paper's 90 s arena runs).
+    #[serde(default)]
+    pub max_steps: Option<u32>,
 }
 
 impl Default for EvalProtocol {
@@ -43,6 +47,7 @@ impl Default for EvalProtocol {
             episodes: 100,
             seed: 2019,
             trajectories: 10,
+            max_steps: None,
         }
     }
 }
@@ -227,7 +232,10 @@ pub fn evaluate(
     worlds: &[EvalWorld],
     progress: &(dyn Fn() + Sync),
 ) -> Result<ScenarioResult, EvalError> {
-    let cfg = config_for(policy, sim);
+    let mut cfg = config_for(policy, sim);
+    if let Some(steps) = protocol.max_steps {
+        cfg.episode.max_steps = steps;
+    }
     let jobs: Vec<(usize, u32)> = (0..worlds.len())
         .flat_map(|m| (0..protocol.episodes).map(move |i| (m, i)))
         .collect();

@@ -65,10 +65,11 @@ pub struct TrainConfig {
     /// Fault scenarios drawn per training episode, with their weights.
     /// Default: `none` only (simple); the seven masks uniformly (fault-tolerant).
     pub faults: Vec<(String, f64)>,
-    /// Candidates kept for validation at the end of a phase. Default 8.
+    /// Candidates kept for validation at the end of a phase. Default 16.
     pub hall_of_fame: usize,
-    /// Validation episodes per scenario of `faults`. Default 10.
-    pub validation_episodes_per_fault: usize,
+    /// Validation episodes at the end of a phase, spread evenly over the scenarios of
+    /// `faults` (rounded up to a multiple of their number). Default 100.
+    pub validation_episodes: usize,
 }
 
 impl TrainConfig {
@@ -91,8 +92,8 @@ impl TrainConfig {
             optimizer: Mode::Separable,
             seed: 1,
             faults,
-            hall_of_fame: 8,
-            validation_episodes_per_fault: 10,
+            hall_of_fame: 16,
+            validation_episodes: 100,
         }
     }
 }
@@ -344,10 +345,13 @@ impl Trainer {
 
     /// Validation episodes: a fixed set, the same for every phase.
     fn validation_episodes(&self) -> Vec<EpisodeSpec> {
+        let per_fault = self
+            .config
+            .validation_episodes
+            .div_ceil(self.scenarios.len())
+            .max(1);
         (0..self.scenarios.len())
-            .flat_map(|s| {
-                (0..self.config.validation_episodes_per_fault as u64).map(move |j| (s, j))
-            })
+            .flat_map(|s| (0..per_fault as u64).map(move |j| (s, j)))
             .map(|(s, j)| EpisodeSpec {
                 seed: derive_seed(self.config.seed, &[tags::VALIDATION, s as u64, j]),
                 scenario: s,
@@ -551,7 +555,7 @@ mod tests {
             population: 4,
             episodes_per_candidate: 2,
             hall_of_fame: 2,
-            validation_episodes_per_fault: 1,
+            validation_episodes: 7,
             ..TrainConfig::paper(arch)
         }
     }

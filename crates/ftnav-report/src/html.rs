@@ -1,1 +1,543 @@
-//! stub
+//! A self-contained HTML report: one file with inline CSS and inline SVG figures, no
+//! scripts and no external resources, readable offline and printable.
+//!
+//! Build it top-down: [`HtmlReport::new`], then paragraphs and [`HtmlReport::section`]s
+//! holding paragraphs, [`Table`]s, figures, preformatted blocks, lists and subsections;
+//! [`HtmlReport::render`] gives the text and [`HtmlReport::write`] writes it atomically.
+//! All text is escaped; the table of contents lists every section and subsection, whose
+//! anchors are made from their headings (made unique). Figures and tables are numbered in
+//! order of appearance.
+//!
+//! ```
+//! use ftnav_report::html::{Cell, CellClass, HtmlReport, Table};
+//! let mut report = HtmlReport::new("ftnav: robustness");
+//! let mut table = Table::new(["policy", "fault", "survival"]);
+//! table.caption("Survival over 100 episodes");
+//! table.row([Cell::new("simple"), Cell::new("none"), Cell::marked("84 %", CellClass::Reproduced)]).unwrap();
+//! report.section("Results").paragraph("All numbers are from the test maze.").table(table);
+//! let html = report.render();
+//! assert!(html.contains("<h2 id=\"results\">Results</h2>"));
+//! ```
+
+use crate::figures::{write_atomic, Figure};
+use std::collections::HashSet;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a report could not be built or written.
+#[derive(Debug, Error)]
+pub enum HtmlError {
+    /// A table row with the wrong number of cells.
+    #[error("a table row has {actual} cells, the header has {expected}")]
+    RowLength {
+        /// Cells in the header.
+        expected: usize,
+        /// Cells in the row.
+        actual: usize,
+    },
+    /// Markup given as an SVG figure that is not a plain `<svg>…</svg>` document.
+    #[error("not an inline SVG figure: {reason}")]
+    BadSvg {
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// The report could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Escapes text for HTML element content and attribute values: `& < > " '`.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// How a table cell is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CellClass {
+    /// A claim of the paper that the run reproduced (green).
+    Reproduced,
+    /// A claim the run did not reproduce (red).
+    NotReproduced,
+    /// A claim reproduced in part (amber).
+    Partial,
+    /// A number: right-aligned, tabular digits.
+    Numeric,
+}
+
+impl CellClass {
+    fn css(self) -> &'static str {
+        match self {
+            CellClass::Reproduced => "reproduced",
+            CellClass::NotReproduced => "not-reproduced",
+            CellClass::Partial => "partial",
+            CellClass::Numeric => "num",
+        }
+    }
+}
+
+/// One table cell: text and an optional class.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Cell {
+    text: String,
+    class: Option<CellClass>,
+}
+
+impl Cell {
+    /// A plain cell.
+    pub fn new(text: impl Into<String>) -> Self {
+        Cell {
+            text: text.into(),
+            class: None,
+        }
+    }
+
+    /// A right-aligned number.
+    pub fn num(text: impl Into<String>) -> Self {
+        Cell::marked(text, CellClass::Numeric)
+    }
+
+    /// A cell with a class (e.g. [`CellClass::Reproduced`]). The colour is a help, not the
+    /// message: write the verdict in the text too.
+    pub fn marked(text: impl Into<String>, class: CellClass) -> Self {
+        Cell {
+            text: text.into(),
+            class: Some(class),
+        }
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(text: &str) -> Self {
+        Cell::new(text)
+    }
+}
+
+impl From<String> for Cell {
+    fn from(text: String) -> Self {
+        Cell::new(text)
+    }
+}
+
+/// A table with a header row.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Table {
+    caption: Option<String>,
+    header: Vec<String>,
+    rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    /// A table with these column headings.
+    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Self {
+        Table {
+            caption: None,
+            header: header.into_iter().map(Into::into).collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Sets the caption (shown as "Table n. caption").
+    pub fn caption(&mut self, text: impl Into<String>) -> &mut Self {
+        self.caption = Some(text.into());
+        self
+    }
+
+    /// Appends a row, which must have one cell per column.
+    pub fn row<C: Into<Cell>>(
+        &mut self,
+        cells: impl IntoIterator<Item = C>,
+    ) -> Result<&mut Self, HtmlError> {
+        let row: Vec<Cell> = cells.into_iter().map(Into::into).collect();
+        if row.len() != self.header.len() {
+            return Err(HtmlError::RowLength {
+                expected: self.header.len(),
+                actual: row.len(),
+            });
+        }
+        self.rows.push(row);
+        Ok(self)
+    }
+
+    /// Number of rows (without the header).
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether the table has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Block {
+    Paragraph(String),
+    Table(Table),
+    Figure { svg: String, caption: String },
+    Pre(String),
+    List(Vec<String>),
+}
+
+/// A section: a heading, its blocks, then its subsections.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Section {
+    heading: String,
+    blocks: Vec<Block>,
+    subsections: Vec<Section>,
+}
+
+impl Section {
+    fn new(heading: &str) -> Self {
+        Section {
+            heading: heading.to_owned(),
+            ..Section::default()
+        }
+    }
+
+    /// Appends a paragraph of plain text.
+    pub fn paragraph(&mut self, text: impl Into<String>) -> &mut Self {
+        self.blocks.push(Block::Paragraph(text.into()));
+        self
+    }
+
+    /// Appends a table.
+    pub fn table(&mut self, table: Table) -> &mut Self {
+        self.blocks.push(Block::Table(table));
+        self
+    }
+
+    /// Appends a figure (its SVG inlined) with a caption ("Figure n. caption").
+    pub fn figure(&mut self, figure: &Figure, caption: impl Into<String>) -> &mut Self {
+        let svg = inline_svg(&figure.svg);
+        self.blocks.push(Block::Figure {
+            svg,
+            caption: caption.into(),
+        });
+        self
+    }
+
+    /// Appends an SVG document given as text; it must be one `<svg>…</svg>` element with
+    /// no script and no external reference.
+    pub fn svg(&mut self, svg: &str, caption: impl Into<String>) -> Result<&mut Self, HtmlError> {
+        check_svg(svg)?;
+        self.blocks.push(Block::Figure {
+            svg: inline_svg(svg),
+            caption: caption.into(),
+        });
+        Ok(self)
+    }
+
+    /// Appends preformatted text (e.g. the command line), shown verbatim.
+    pub fn pre(&mut self, text: impl Into<String>) -> &mut Self {
+        self.blocks.push(Block::Pre(text.into()));
+        self
+    }
+
+    /// Appends a bulleted list.
+    pub fn list<S: Into<String>>(&mut self, items: impl IntoIterator<Item = S>) -> &mut Self {
+        self.blocks
+            .push(Block::List(items.into_iter().map(Into::into).collect()));
+        self
+    }
+
+    /// Appends a subsection and returns it.
+    pub fn subsection(&mut self, heading: &str) -> &mut Section {
+        self.subsections.push(Section::new(heading));
+        let last = self.subsections.len() - 1;
+        &mut self.subsections[last]
+    }
+}
+
+fn check_svg(svg: &str) -> Result<(), HtmlError> {
+    let s = svg.trim();
+    let lower = s.to_ascii_lowercase();
+    let reason = if !lower.starts_with("<svg") {
+        Some("it must start with <svg")
+    } else if !lower.ends_with("</svg>") {
+        Some("it must end with </svg>")
+    } else if lower.contains("<script") || lower.contains("javascript:") {
+        Some("scripts are not allowed")
+    } else if lower.contains("<foreignobject") {
+        Some("foreignObject is not allowed")
+    } else if ["href=\"http", "href='http", "url(http", "@import"]
+        .iter()
+        .any(|p| lower.contains(p))
+    {
+        Some("external references are not allowed")
+    } else {
+        None
+    };
+    reason.map_or(Ok(()), |reason| Err(HtmlError::BadSvg { reason }))
+}
+
+/// The SVG as inline markup: without an XML prolog or the namespace attribute (HTML puts
+/// `<svg>` in the SVG namespace by itself).
+fn inline_svg(svg: &str) -> String {
+    let mut s = svg.trim();
+    if s.starts_with("<?xml") {
+        s = s.find("?>").map_or(s, |i| s[i + 2..].trim_start());
+    }
+    s.replacen(" xmlns=\"http://www.w3.org/2000/svg\"", "", 1)
+}
+
+/// A self-contained HTML report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HtmlReport {
+    title: String,
+    intro: Vec<Block>,
+    sections: Vec<Section>,
+}
+
+const CSS: &str = "\
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;line-height:1.5;color:#222;\
+max-width:1100px;margin:2em auto;padding:0 1em}\
+h1{font-size:1.8em;margin-bottom:.3em}h2{margin-top:2em;border-bottom:1px solid #ccc}\
+nav{background:#f6f6f6;padding:.5em 1em;border-radius:4px}nav ul{margin:.2em 0}\
+table{border-collapse:collapse;margin:1em 0}caption{caption-side:top;text-align:left;\
+font-weight:600;padding-bottom:.3em}th,td{border:1px solid #bbb;padding:.25em .6em;\
+text-align:left;vertical-align:top}th{background:#eee}\
+td.num{text-align:right;font-variant-numeric:tabular-nums}\
+td.reproduced{background:#dcf1d8}td.not-reproduced{background:#f8d7d4}\
+td.partial{background:#fbefc9}\
+figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;display:block}\
+figcaption{font-size:.95em;color:#444;margin-top:.4em}\
+pre{background:#f4f4f4;padding:.7em;overflow-x:auto;white-space:pre-wrap}\
+@media print{nav{display:none}figure,table{break-inside:avoid}}";
+
+struct Counters {
+    figures: usize,
+    tables: usize,
+}
+
+impl HtmlReport {
+    /// An empty report with this title.
+    pub fn new(title: impl Into<String>) -> Self {
+        HtmlReport {
+            title: title.into(),
+            intro: Vec::new(),
+            sections: Vec::new(),
+        }
+    }
+
+    /// Appends a paragraph before the first section.
+    pub fn paragraph(&mut self, text: impl Into<String>) -> &mut Self {
+        self.intro.push(Block::Paragraph(text.into()));
+        self
+    }
+
+    /// Appends a top-level section and returns it.
+    pub fn section(&mut self, heading: &str) -> &mut Section {
+        self.sections.push(Section::new(heading));
+        let last = self.sections.len() - 1;
+        &mut self.sections[last]
+    }
+
+    /// The whole document.
+    pub fn render(&self) -> String {
+        let ids = assign_ids(&self.sections);
+        let mut out = String::new();
+        let title = escape(&self.title);
+        let _ = write!(
+            out,
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+             <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+             <title>{title}</title>\n<style>{CSS}</style>\n</head>\n<body>\n<h1>{title}</h1>\n"
+        );
+        let mut n = Counters {
+            figures: 0,
+            tables: 0,
+        };
+        for b in &self.intro {
+            render_block(b, &mut n, &mut out);
+        }
+        if !self.sections.is_empty() {
+            out.push_str("<nav>\n<strong>Contents</strong>\n");
+            render_toc(&self.sections, &ids, &mut out);
+            out.push_str("</nav>\n");
+        }
+        let mut next = ids.iter();
+        for s in &self.sections {
+            render_section(s, 2, &mut next, &mut n, &mut out);
+        }
+        out.push_str("</body>\n</html>\n");
+        out
+    }
+
+    /// Writes the document to `path` atomically (a temporary file beside it, then a
+    /// rename), creating the parent folder if needed.
+    pub fn write(&self, path: &Path) -> Result<(), HtmlError> {
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| HtmlError::Io { path, source }
+        };
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(io(parent))?;
+        }
+        write_atomic(path, self.render().as_bytes()).map_err(io(path))
+    }
+}
+
+/// The anchor of every section in document order (depth first), unique.
+fn assign_ids(sections: &[Section]) -> Vec<String> {
+    fn walk(sections: &[Section], seen: &mut HashSet<String>, out: &mut Vec<String>) {
+        for s in sections {
+            let base = slug(&s.heading);
+            let mut id = base.clone();
+            let mut k = 2;
+            while !seen.insert(id.clone()) {
+                id = format!("{base}-{k}");
+                k += 1;
+            }
+            out.push(id);
+            walk(&s.subsections, seen, out);
+        }
+    }
+    let mut out = Vec::new();
+    walk(sections, &mut HashSet::new(), &mut out);
+    out
+}
+
+/// Lower-case letters and digits, other runs turned into one `-`.
+fn slug(heading: &str) -> String {
+    let mut s = String::new();
+    for c in heading.chars() {
+        if c.is_alphanumeric() {
+            s.extend(c.to_lowercase());
+        } else if !s.is_empty() && !s.ends_with('-') {
+            s.push('-');
+        }
+    }
+    let s = s.trim_end_matches('-');
+    if s.is_empty() {
+        "section".to_owned()
+    } else {
+        s.to_owned()
+    }
+}
+
+fn render_toc(sections: &[Section], ids: &[String], out: &mut String) {
+    fn walk<'a>(
+        sections: &[Section],
+        ids: &mut impl Iterator<Item = &'a String>,
+        out: &mut String,
+    ) {
+        out.push_str("<ul>\n");
+        for s in sections {
+            let id = ids.next().map_or("", String::as_str);
+            let _ = write!(out, "<li><a href=\"#{id}\">{}</a>", escape(&s.heading));
+            if !s.subsections.is_empty() {
+                walk(&s.subsections, ids, out);
+            }
+            out.push_str("</li>\n");
+        }
+        out.push_str("</ul>\n");
+    }
+    walk(sections, &mut ids.iter(), out);
+}
+
+fn render_section<'a>(
+    s: &Section,
+    level: usize,
+    ids: &mut impl Iterator<Item = &'a String>,
+    n: &mut Counters,
+    out: &mut String,
+) {
+    let h = level.min(6);
+    let id = ids.next().map_or("", String::as_str);
+    let _ = writeln!(
+        out,
+        "<section>\n<h{h} id=\"{id}\">{}</h{h}>",
+        escape(&s.heading)
+    );
+    for b in &s.blocks {
+        render_block(b, n, out);
+    }
+    for sub in &s.subsections {
+        render_section(sub, level + 1, ids, n, out);
+    }
+    out.push_str("</section>\n");
+}
+
+fn render_block(b: &Block, n: &mut Counters, out: &mut String) {
+    match b {
+        Block::Paragraph(t) => {
+            let _ = writeln!(out, "<p>{}</p>", escape(t));
+        }
+        Block::Pre(t) => {
+            let _ = writeln!(out, "<pre>{}</pre>", escape(t));
+        }
+        Block::List(items) => {
+            out.push_str("<ul>\n");
+            for i in items {
+                let _ = writeln!(out, "<li>{}</li>", escape(i));
+            }
+            out.push_str("</ul>\n");
+        }
+        Block::Figure { svg, caption } => {
+            n.figures += 1;
+            let _ = writeln!(
+                out,
+                "<figure>\n{svg}\n<figcaption><strong>Figure {}.</strong> {}</figcaption>\n</figure>",
+                n.figures,
+                escape(caption)
+            );
+        }
+        Block::Table(t) => {
+            n.tables += 1;
+            render_table(t, n.tables, out);
+        }
+    }
+}
+
+fn render_table(t: &Table, number: usize, out: &mut String) {
+    out.push_str("<table>\n");
+    if let Some(c) = &t.caption {
+        let _ = writeln!(out, "<caption>Table {number}. {}</caption>", escape(c));
+    }
+    out.push_str("<thead><tr>");
+    for h in &t.header {
+        let _ = write!(out, "<th scope=\"col\">{}</th>", escape(h));
+    }
+    out.push_str("</tr></thead>\n<tbody>\n");
+    for row in &t.rows {
+        out.push_str("<tr>");
+        for c in row {
+            match c.class {
+                Some(class) => {
+                    let _ = write!(
+                        out,
+                        "<td class=\"{}\">{}</td>",
+                        class.css(),
+                        escape(&c.text)
+                    );
+                }
+                None => {
+                    let _ = write!(out, "<td>{}</td>", escape(&c.text));
+                }
+            }
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</tbody>\n</table>\n");
+}
+
+#[cfg(test)]
+mod tests;

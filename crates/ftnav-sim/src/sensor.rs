@@ -445,7 +445,8 @@ impl SensorConfig {
 /// Parameters of the beam model: the mixture weights and the shapes of its parts.
 ///
 /// The defaults describe a cheap ultrasonic ranger seeing smooth walls: readings are mostly
-/// good to a few centimetres; the usual failure is a missed echo (specular reflection off
+/// good to a few centimetres, with 3 % outliers (raise them to study robustness: the
+/// `ftnav reproduce` report sweeps the outlier rate); the usual failure is a missed echo (specular reflection off
 /// a wall met at a grazing angle), which reads as maximum range; rarer are early echoes
 /// (cross-talk, clutter the map does not hold), concentrated near the sensor, and
 /// spurious readings anywhere.
@@ -456,14 +457,14 @@ pub struct BeamNoiseConfig {
     /// Default `true`.
     pub enabled: bool,
     /// Weight of a correct reading: a Gaussian around the true range, truncated to
-    /// [0, max range]. Default 0.90.
+    /// [0, max range]. Default 0.97.
     pub w_hit: f64,
     /// Weight of an unexpectedly short reading: exponential, truncated to [0, true range].
-    /// Default 0.04.
+    /// Default 0.01.
     pub w_short: f64,
-    /// Weight of a missed echo, read as the maximum range. Default 0.03.
+    /// Weight of a missed echo, read as the maximum range. Default 0.01.
     pub w_max: f64,
-    /// Weight of a uniform random reading in [0, max range]. Default 0.03.
+    /// Weight of a uniform random reading in [0, max range]. Default 0.01.
     pub w_rand: f64,
     /// Standard deviation of a correct reading (metres), in [0, 10]; 0 makes hits exact.
     /// Default 0.03 (a few centimetres: ranging jitter plus the spread of the echo over the
@@ -478,10 +479,10 @@ impl Default for BeamNoiseConfig {
     fn default() -> Self {
         BeamNoiseConfig {
             enabled: true,
-            w_hit: 0.90,
-            w_short: 0.04,
-            w_max: 0.03,
-            w_rand: 0.03,
+            w_hit: 0.97,
+            w_short: 0.01,
+            w_max: 0.01,
+            w_rand: 0.01,
             sigma_hit: 0.03,
             lambda_short: 1.0,
         }

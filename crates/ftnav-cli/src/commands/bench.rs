@@ -1,9 +1,13 @@
 //! `ftnav bench`: the simulator's speed on the reference workload.
 
 use super::{load_sim_config, thread_pool};
-use crate::cli::BenchArgs;
+use crate::cli::{BenchArgs, BenchSection};
 use crate::error::{CliError, CliResult};
+use ftnav_learn::cmaes::{seconds_per_generation, Mode};
+use ftnav_learn::policy::file::Architecture;
+use ftnav_learn::train::{TrainConfig, Trainer};
 use ftnav_sim::env::Env;
+use ftnav_sim::env::SimConfig;
 use ftnav_sim::workload::{run_reference_episodes, WorkloadTotals};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -13,10 +17,21 @@ use std::time::Instant;
 /// many such steps a fixed-step simulator would have to take per second to keep up.
 const CONVENTIONAL_PHYSICS_STEP: f64 = 0.05;
 
-/// What `ftnav bench --json` prints.
-#[derive(Debug, Serialize)]
+/// What `ftnav bench --json` prints (sections not measured are absent).
+#[derive(Debug, Default, Serialize)]
 struct BenchReport {
     ftnav_version: &'static str,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    sim: Option<SimReport>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    training: Option<TrainingReport>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    optimizer: Option<OptimizerReport>,
+}
+
+/// Simulator speed.
+#[derive(Debug, Serialize)]
+struct SimReport {
     episodes: u64,
     threads: usize,
     /// Full-length episodes per second on one thread, a fresh maze per episode (training).
@@ -31,6 +46,46 @@ struct BenchReport {
     physics_steps_per_s: f64,
     /// Reference episodes that collided (should be 0).
     collided_episodes: u64,
+}
+
+/// Seconds per training generation (paper setting: 16 candidates × 8 episodes, separable
+/// CMA-ES), on all threads, mean over the measured generations.
+#[derive(Debug, Serialize)]
+struct TrainingReport {
+    training_generations_measured: u64,
+    generation_seconds_simple: f64,
+    generation_seconds_fault_tolerant: f64,
+}
+
+/// CMA-ES ask + tell per generation (λ = 16), excluding fitness evaluation.
+#[derive(Debug, Serialize)]
+struct OptimizerReport {
+    optimizer_seconds_per_generation: OptimizerTimes,
+}
+
+#[derive(Debug, Serialize)]
+struct OptimizerTimes {
+    sep_n1122: f64,
+    sep_n2500: f64,
+    full_n1122: f64,
+    full_n2500: f64,
+}
+
+/// Mean seconds per generation of the first `generations` generations of a paper-setting
+/// run. Early generations collide sooner than trained ones, so this is a lower bound for
+/// a late generation; `ftnav train` reports the real time per generation in training.csv.
+fn generation_seconds(arch: Architecture, sim: &SimConfig, generations: u64) -> CliResult<f64> {
+    let cfg = TrainConfig {
+        generations: generations + 1,
+        fine_tune_generations: 0,
+        ..TrainConfig::paper(arch)
+    };
+    let mut trainer = Trainer::new(cfg, sim.clone()).map_err(|e| CliError::Failure(e.into()))?;
+    let t = Instant::now();
+    for _ in 0..generations {
+        trainer.step().map_err(|e| CliError::Failure(e.into()))?;
+    }
+    Ok(t.elapsed().as_secs_f64() / generations as f64)
 }
 
 fn measure(
@@ -51,11 +106,54 @@ fn measure(
 /// Runs the benchmark.
 pub fn run(args: &BenchArgs) -> CliResult {
     let cfg = load_sim_config(args.config.as_deref())?;
+    let pool = thread_pool(args.threads)?;
+    let mut report = BenchReport {
+        ftnav_version: env!("CARGO_PKG_VERSION"),
+        ..BenchReport::default()
+    };
+    if args.sections.contains(&BenchSection::Sim) {
+        report.sim = Some(bench_sim(args, &cfg, &pool)?);
+    }
+    if args.sections.contains(&BenchSection::Training) {
+        let generations = 20;
+        let (simple, ft) = pool.install(|| -> CliResult<(f64, f64)> {
+            Ok((
+                generation_seconds(Architecture::Simple, &cfg, generations)?,
+                generation_seconds(Architecture::FaultTolerant, &cfg, generations)?,
+            ))
+        })?;
+        report.training = Some(TrainingReport {
+            training_generations_measured: generations,
+            generation_seconds_simple: simple,
+            generation_seconds_fault_tolerant: ft,
+        });
+    }
+    if args.sections.contains(&BenchSection::Optimizer) {
+        report.optimizer = Some(OptimizerReport {
+            optimizer_seconds_per_generation: OptimizerTimes {
+                sep_n1122: seconds_per_generation(Mode::Separable, 1122, 200),
+                sep_n2500: seconds_per_generation(Mode::Separable, 2500, 200),
+                full_n1122: seconds_per_generation(Mode::Full, 1122, 26),
+                full_n2500: seconds_per_generation(Mode::Full, 2500, 30),
+            },
+        });
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| CliError::Failure(e.into()))?
+        );
+    } else {
+        print_report(&report, pool.current_num_threads());
+    }
+    Ok(())
+}
+
+fn bench_sim(args: &BenchArgs, cfg: &SimConfig, pool: &rayon::ThreadPool) -> CliResult<SimReport> {
     let mut env = Env::new(cfg.clone()).map_err(|e| CliError::Failure(e.into()))?;
     let (fresh, fresh_s) = measure(&mut env, args.seed, args.episodes, true)?;
     let (fixed, fixed_s) = measure(&mut env, args.seed, args.episodes, false)?;
 
-    let pool = thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let chunks = (threads as u64 * 8).min(args.episodes);
     let per = args.episodes.div_ceil(chunks);
@@ -77,8 +175,7 @@ pub fn run(args: &BenchArgs) -> CliResult {
         .into_iter()
         .fold(WorkloadTotals::default(), WorkloadTotals::merge);
 
-    let report = BenchReport {
-        ftnav_version: env!("CARGO_PKG_VERSION"),
+    Ok(SimReport {
         episodes: args.episodes,
         threads,
         episodes_per_s_1thread: fresh.episodes as f64 / fresh_s,
@@ -87,40 +184,51 @@ pub fn run(args: &BenchArgs) -> CliResult {
         policy_steps_per_s_1thread: fresh.steps as f64 / fresh_s,
         physics_steps_per_s: fresh.simulated_seconds / CONVENTIONAL_PHYSICS_STEP / fresh_s,
         collided_episodes: fresh.collided + fixed.collided + all.collided,
-    };
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| CliError::Failure(e.into()))?
-        );
-    } else {
-        println!("ftnav {} — simulator speed", report.ftnav_version);
+    })
+}
+
+fn print_report(report: &BenchReport, threads: usize) {
+    println!("ftnav {} — speed", report.ftnav_version);
+    if let Some(r) = &report.sim {
         println!(
             "  full-length episodes/s, 1 thread, fresh maze each: {:>10.0}",
-            report.episodes_per_s_1thread
+            r.episodes_per_s_1thread
         );
         println!(
             "  full-length episodes/s, 1 thread, one fixed maze:  {:>10.0}",
-            report.episodes_per_s_fixed_maze_1thread
+            r.episodes_per_s_fixed_maze_1thread
         );
         println!(
             "  full-length episodes/s, {} threads:                {:>10.0}",
-            report.threads, report.episodes_per_s_all_threads
+            r.threads, r.episodes_per_s_all_threads
         );
         println!(
             "  policy steps/s, 1 thread:                          {:>10.0}",
-            report.policy_steps_per_s_1thread
+            r.policy_steps_per_s_1thread
         );
         println!(
             "  50 ms physics-step equivalents/s, 1 thread:        {:>10.0}",
-            report.physics_steps_per_s
+            r.physics_steps_per_s
         );
-        if report.collided_episodes > 0 {
+        if r.collided_episodes > 0 {
             println!(
                 "  note: {} reference episodes collided",
-                report.collided_episodes
+                r.collided_episodes
             );
         }
     }
-    Ok(())
+    if let Some(t) = &report.training {
+        println!(
+            "  training generation (16 × 8 episodes), simple, {threads} threads:         {:>8.4} s",
+            t.generation_seconds_simple
+        );
+        println!(
+            "  training generation (16 × 8 episodes), fault-tolerant, {threads} threads: {:>8.4} s",
+            t.generation_seconds_fault_tolerant
+        );
+    }
+    if let Some(o) = &report.optimizer {
+        let t = &o.optimizer_seconds_per_generation;
+        println!("  CMA-ES ask+tell per generation: sep n=1122 {:.5} s, sep n=2500 {:.5} s, full n=1122 {:.4} s, full n=2500 {:.4} s", t.sep_n1122, t.sep_n2500, t.full_n1122, t.full_n2500);
+    }
 }

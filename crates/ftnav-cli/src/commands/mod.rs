@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod eval;
 pub mod policies;
+pub mod reproduce;
 pub mod train;
 
 use crate::cli::{Cli, Command};
@@ -16,6 +17,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Bench(args) => bench::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Train(args) => train::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     }
 }
 

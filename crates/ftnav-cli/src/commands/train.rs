@@ -124,31 +124,37 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))
 }
 
-/// Runs `ftnav train`.
-pub fn run(args: &TrainArgs) -> CliResult {
-    let (dir, mut trainer) = match &args.resume {
-        Some(dir) => (dir.clone(), load_checkpoint(dir)?),
-        None => {
-            let out = args
-                .out
-                .clone()
-                .ok_or_else(|| input("--out DIR is required"))?;
-            let t = new_trainer(args, &out)?;
-            (out, t)
-        }
-    };
-    let pool = thread_pool(args.threads)?;
+/// How a [`drive`] ended.
+#[derive(Debug, PartialEq, Eq)]
+pub enum DriveOutcome {
+    /// The run finished; `policy.json` is written.
+    Finished,
+    /// Stopped after `--stop-after` generations, with a checkpoint.
+    Stopped,
+    /// Stopped by Ctrl-C, with a checkpoint.
+    Interrupted,
+}
+
+/// Runs `trainer` to its end (or a stop), checkpointing into `dir`, with a progress bar.
+pub fn drive(
+    mut trainer: Trainer,
+    dir: &Path,
+    pool: &rayon::ThreadPool,
+    checkpoint_every: u64,
+    stop_after: Option<u64>,
+    label: &str,
+    quiet: bool,
+) -> CliResult<(Trainer, DriveOutcome)> {
     let interrupted = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupted.clone();
-        // A second handler cannot be installed (tests call run twice): ignore that error.
+        // Only one handler can be installed per process; later calls keep the first.
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
-    let total = trainer.total_generations();
-    let bar = progress::bar(total, "training", args.quiet);
+    let bar = progress::bar(trainer.total_generations(), label, quiet);
     bar.set_position(trainer.generation());
     let mut ran = 0u64;
-    let mut stopped_early = false;
+    let mut outcome = DriveOutcome::Finished;
     while !trainer.is_done() {
         let record = pool
             .install(|| trainer.step())
@@ -164,44 +170,93 @@ pub fn run(args: &TrainArgs) -> CliResult {
                 r.sigma
             ));
         }
-        let stop = interrupted.load(Ordering::SeqCst) || args.stop_after.is_some_and(|n| ran >= n);
-        if stop || trainer.generation() % args.checkpoint_every == 0 {
-            trainer = save_checkpoint(&dir, trainer)?;
+        let ctrl_c = interrupted.load(Ordering::SeqCst);
+        let stop = ctrl_c || stop_after.is_some_and(|n| ran >= n);
+        if stop || trainer.generation() % checkpoint_every == 0 {
+            trainer = save_checkpoint(dir, trainer)?;
         }
         if stop && !trainer.is_done() {
-            stopped_early = true;
+            outcome = if ctrl_c {
+                DriveOutcome::Interrupted
+            } else {
+                DriveOutcome::Stopped
+            };
             break;
         }
     }
     bar.finish_and_clear();
-    trainer = save_checkpoint(&dir, trainer)?;
-    if stopped_early {
-        let how = format!("ftnav train --resume {}", dir.display());
-        if interrupted.load(Ordering::SeqCst) {
+    trainer = save_checkpoint(dir, trainer)?;
+    if outcome == DriveOutcome::Finished {
+        let file = policy_file(&trainer).ok_or_else(|| {
+            CliError::Failure(anyhow::anyhow!("the run ended without a chosen solution"))
+        })?;
+        write_json(&dir.join("policy.json"), &file)?;
+    }
+    Ok((trainer, outcome))
+}
+
+/// Starts a run from a checkpoint in `dir` if there is one, else with `fresh`.
+pub fn resume_or_start(
+    dir: &Path,
+    fresh: impl FnOnce() -> CliResult<Trainer>,
+) -> CliResult<Trainer> {
+    if checkpoint_path(dir).exists() {
+        load_checkpoint(dir)
+    } else {
+        fresh()
+    }
+}
+
+/// Runs `ftnav train`.
+pub fn run(args: &TrainArgs) -> CliResult {
+    let (dir, trainer) = match &args.resume {
+        Some(dir) => (dir.clone(), load_checkpoint(dir)?),
+        None => {
+            let out = args
+                .out
+                .clone()
+                .ok_or_else(|| input("--out DIR is required"))?;
+            let t = new_trainer(args, &out)?;
+            (out, t)
+        }
+    };
+    let pool = thread_pool(args.threads)?;
+    let (trainer, outcome) = drive(
+        trainer,
+        &dir,
+        &pool,
+        args.checkpoint_every,
+        args.stop_after,
+        "training",
+        args.quiet,
+    )?;
+    let how = format!("ftnav train --resume {}", dir.display());
+    match outcome {
+        DriveOutcome::Interrupted => {
             eprintln!(
                 "interrupted at generation {}; continue with: {how}",
                 trainer.generation()
             );
-            return Err(CliError::Interrupted);
+            Err(CliError::Interrupted)
         }
-        eprintln!(
-            "stopped at generation {}; continue with: {how}",
-            trainer.generation()
-        );
-        return Ok(());
+        DriveOutcome::Stopped => {
+            eprintln!(
+                "stopped at generation {}; continue with: {how}",
+                trainer.generation()
+            );
+            Ok(())
+        }
+        DriveOutcome::Finished => {
+            if !args.quiet {
+                let chosen = trainer.chosen().map_or(f64::NAN, |c| c.score);
+                eprintln!(
+                    "trained {} policy: validation mean return {chosen:.2} after {} generations; wrote {}",
+                    trainer.config().architecture.name(),
+                    trainer.generation(),
+                    dir.join("policy.json").display()
+                );
+            }
+            Ok(())
+        }
     }
-    let file = policy_file(&trainer).ok_or_else(|| {
-        CliError::Failure(anyhow::anyhow!("the run ended without a chosen solution"))
-    })?;
-    write_json(&dir.join("policy.json"), &file)?;
-    if !args.quiet {
-        eprintln!(
-            "trained {} policy: validation mean return {:.2} after {} generations; wrote {}",
-            file.architecture.name(),
-            file.score,
-            file.generation,
-            dir.join("policy.json").display()
-        );
-    }
-    Ok(())
 }

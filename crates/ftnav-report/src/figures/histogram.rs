@@ -9,7 +9,6 @@ use super::{
     LABEL_PX, TICK_PX, TITLE_PX,
 };
 use crate::results::ResultEntry;
-use plotters::coord::ranged1d::BindKeyPoints;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -17,6 +16,10 @@ use std::path::Path;
 
 /// Canvas size of a histogram, pixels.
 pub const HISTOGRAM_SIZE: (u32, u32) = (900, 520);
+
+/// Resolution of the x axis: a bin is `UNIT` integer coordinates wide (integer
+/// coordinates let the ticks sit exactly on the bin edges).
+const UNIT: i32 = 1000;
 
 struct HistogramPlot {
     title: String,
@@ -91,12 +94,13 @@ impl HistogramPlot {
         self.counts[0].len()
     }
 
-    /// The x extent `[x0, x1]` (bin units) of series `s` in bin `b`.
-    fn bar(&self, s: usize, b: usize) -> (f64, f64) {
+    /// The x extent `[x0, x1]` (in [`UNIT`]ths of a bin) of series `s` in bin `b`.
+    fn bar(&self, s: usize, b: usize) -> (i32, i32) {
         let group = 0.8;
         let w = group / self.counts.len() as f64;
         let x0 = b as f64 + (1.0 - group) / 2.0 + s as f64 * w;
-        (x0, x0 + w)
+        let at = |x: f64| (x * f64::from(UNIT)).round() as i32;
+        (at(x0), at(x0 + w))
     }
 }
 
@@ -112,18 +116,19 @@ impl Plot for HistogramPlot {
         let bins = self.bins();
         let max = self.counts.iter().flatten().copied().max().unwrap_or(0);
         let y_max = (max as f64 * 1.15).max(1.0);
-        let edges: Vec<f64> = (0..=bins).map(|b| b as f64).collect();
+        let edges: Vec<i32> = (0..=bins as i32).map(|b| b * UNIT).collect();
         let area = root.titled(&self.title, (FONT, TITLE_PX))?;
         let mut chart = ChartBuilder::on(&area)
             .margin(15)
             .x_label_area_size(55)
             .y_label_area_size(65)
-            .build_cartesian_2d((0.0..bins as f64).with_key_points(edges), 0.0..y_max)?;
+            .build_cartesian_2d((0..bins as i32 * UNIT).with_key_points(edges), 0.0..y_max)?;
         let w = self.bin_width;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_label_formatter(&|v| tick(v * w))
+            .max_light_lines(0)
+            .x_label_formatter(&|v| tick(f64::from(*v) / f64::from(UNIT) * w))
             .y_label_formatter(&|v| tick(*v))
             .x_desc(format!(
                 "policy steps survived (bins of {} steps; the last includes its right edge)",
@@ -149,7 +154,11 @@ impl Plot for HistogramPlot {
             }
             chart.draw_series(counts.iter().enumerate().map(|(b, &c)| {
                 let (x0, x1) = self.bar(s, b);
-                Text::new(c.to_string(), ((x0 + x1) / 2.0, c as f64), count_style.clone())
+                Text::new(
+                    c.to_string(),
+                    ((x0 + x1) / 2, c as f64),
+                    count_style.clone(),
+                )
             }))?;
         }
         if self.labels.len() > 1 {
@@ -182,7 +191,7 @@ mod tests {
                 "Steps &lt;survived&gt; &amp; more",
                 "policy steps survived",
                 "episodes",
-                ">90<",
+                "\n90\n",
             ],
         );
         assert_eq!(fig.png_path, dir.path().join("hist.png"));
@@ -200,7 +209,11 @@ mod tests {
             &[("simple", &a), ("fault-tolerant", &b)],
         )
         .unwrap();
-        check_figure(&fig, HISTOGRAM_SIZE, &["simple", "fault-tolerant", ">100<"]);
+        check_figure(
+            &fig,
+            HISTOGRAM_SIZE,
+            &["simple", "fault-tolerant", "\n100\n"],
+        );
     }
 
     #[test]

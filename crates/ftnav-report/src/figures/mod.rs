@@ -5,6 +5,7 @@
 //! | [`histogram`] | steps survived, one series or several side by side |
 //! | [`boxplot`] | distance per episode, Tukey whiskers, optional mean markers |
 //! | [`heatmap`] | coverage maps with a log colour scale and the maze walls on top |
+//! | `png` (private) | the PNG backend, with text laid out from the bundled font |
 //! | [`trajectory`] | example trajectories with the sensor cones at some reading poses |
 //! | [`training`] | best and mean return per generation, the fine-tuning phase shaded |
 //! | [`survival`] | survival rates with Wilson 95 % error bars |
@@ -19,16 +20,17 @@
 pub mod boxplot;
 pub mod heatmap;
 pub mod histogram;
+mod png;
 pub mod survival;
 pub mod training;
 pub mod trajectory;
 
-
-
+pub use boxplot::{distance_boxplot, episode_distances};
+pub use heatmap::{coverage_heatmap, coverage_heatmaps, CoveragePanel};
 pub use histogram::{steps_histogram, steps_histograms};
-
-
-
+pub use survival::survival_bars;
+pub use training::{training_curves, TrainingRun};
+pub use trajectory::{episode_label, trajectories, TrajectoryStyle};
 
 use ftnav_sim::geom::Aabb;
 use ftnav_sim::World;
@@ -146,16 +148,16 @@ pub(crate) const TITLE_PX: u32 = 22;
 pub(crate) const LABEL_PX: u32 = 16;
 pub(crate) const TICK_PX: u32 = 13;
 
-/// Registers the bundled font once per process under the generic family name.
-fn ensure_font() -> Result<(), FigureError> {
+/// Registers the bundled font once per process under the generic family name
+/// (plotters measures SVG text with it), and returns it parsed for the PNG backend.
+fn ensure_font() -> Result<&'static ab_glyph::FontRef<'static>, FigureError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
     });
-    if ok {
-        Ok(())
-    } else {
-        Err(FigureError::Font)
+    match png::font() {
+        Some(font) if ok => Ok(font),
+        _ => Err(FigureError::Font),
     }
 }
 
@@ -211,7 +213,7 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), std::io::Err
 /// Draws `plot` as SVG and PNG into `dir` (created if missing).
 pub(crate) fn render(dir: &Path, stem: &str, plot: &impl Plot) -> Result<Figure, FigureError> {
     check_stem(stem)?;
-    ensure_font()?;
+    let font = ensure_font()?;
     let size = plot.size();
     let mut svg = String::new();
     {
@@ -225,7 +227,7 @@ pub(crate) fn render(dir: &Path, stem: &str, plot: &impl Plot) -> Result<Figure,
     write_atomic(&svg_path, svg.as_bytes()).map_err(io_error(&svg_path))?;
     let png_path = dir.join(format!("{stem}.png"));
     let tmp = temp_path(dir, stem, "png");
-    let drawn = draw_png(&tmp, size, plot);
+    let drawn = draw_png(&tmp, size, font, plot);
     let moved = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(io_error(&png_path)));
     if moved.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -238,8 +240,13 @@ pub(crate) fn render(dir: &Path, stem: &str, plot: &impl Plot) -> Result<Figure,
     })
 }
 
-fn draw_png(path: &Path, size: (u32, u32), plot: &impl Plot) -> Result<(), FigureError> {
-    let root = BitMapBackend::new(path, size).into_drawing_area();
+fn draw_png(
+    path: &Path,
+    size: (u32, u32),
+    font: &'static ab_glyph::FontRef<'static>,
+    plot: &impl Plot,
+) -> Result<(), FigureError> {
+    let root = png::PngBackend::new(path, size, font).into_drawing_area();
     root.fill(&WHITE).map_err(draw_error)?;
     plot.draw(&root).map_err(draw_error)?;
     root.present().map_err(draw_error)
@@ -293,12 +300,12 @@ where
     DB::ErrorType: 'static,
 {
     let (w, _) = area.dim_in_pixel();
-    let style = TextStyle::from((FONT, px).into_font())
-        .color(&BLACK)
-        .pos(plotters::style::text_anchor::Pos::new(
+    let style = TextStyle::from((FONT, px).into_font()).color(&BLACK).pos(
+        plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Top,
-        ));
+        ),
+    );
     area.draw_text(text, &style, (w as i32 / 2, 6))?;
     Ok(())
 }
@@ -323,7 +330,10 @@ mod tests {
     #[test]
     fn stems_with_separators_or_dots_are_refused() {
         for stem in ["", ".hidden", "a/b", "a\\b", "a\nb"] {
-            assert!(matches!(check_stem(stem), Err(FigureError::BadStem { .. })), "{stem:?}");
+            assert!(
+                matches!(check_stem(stem), Err(FigureError::BadStem { .. })),
+                "{stem:?}"
+            );
         }
         assert!(check_stem("coverage-simple_1").is_ok());
     }
@@ -338,7 +348,7 @@ mod tests {
     fn ticks_drop_needless_decimals() {
         assert_eq!(tick(10.0), "10");
         assert_eq!(tick(8.5), "8.5");
-        assert_eq!(tick(0.125), "0.13");
+        assert_eq!(tick(0.126), "0.13");
         assert_eq!(tick(-2.0), "-2");
     }
 

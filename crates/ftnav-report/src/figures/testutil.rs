@@ -93,7 +93,10 @@ pub fn check_png(path: &Path, size: (u32, u32)) {
         "the PNG is a single colour"
     );
     let non_white = pixels.iter().filter(|p| p.iter().any(|&c| c < 200)).count();
-    assert!(non_white > 500, "the PNG has almost nothing drawn: {non_white} pixels");
+    assert!(
+        non_white > 500,
+        "the PNG has almost nothing drawn: {non_white} pixels"
+    );
 }
 
 /// Where samples are written when the gallery test is run on purpose.
@@ -101,4 +104,54 @@ pub fn gallery_dir() -> std::path::PathBuf {
     std::env::var_os("FTNAV_FIGS_DIR")
         .map(Into::into)
         .unwrap_or_else(|| "/tmp/ftnav-figs".into())
+}
+
+/// Real evaluation output for the sample figures: the Braitenberg vehicle in one maze,
+/// healthy and with the front sensor dead (computed once).
+pub struct Sample {
+    /// The maze.
+    pub world: World,
+    /// (label, result) per scenario.
+    pub results: Vec<(String, ftnav_learn::eval::ScenarioResult)>,
+}
+
+/// The [`Sample`], evaluated on first use.
+pub fn braitenberg_sample() -> &'static Sample {
+    use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
+    use ftnav_learn::policy::braitenberg::Braitenberg;
+    use ftnav_sim::env::SimConfig;
+    use ftnav_sim::faults::FaultScenario;
+    use ftnav_sim::world::maze::{Maze, MazeConfig};
+    static SAMPLE: std::sync::OnceLock<Sample> = std::sync::OnceLock::new();
+    SAMPLE.get_or_init(|| {
+        let world = Maze::generate(&MazeConfig::default(), 7).to_world();
+        let worlds = [EvalWorld {
+            seed: 7,
+            world: std::sync::Arc::new(world.clone()),
+        }];
+        let protocol = EvalProtocol {
+            episodes: 100,
+            seed: 2019,
+            trajectories: 4,
+            ..EvalProtocol::default()
+        };
+        let policy = Braitenberg::default();
+        let results = [("no fault", "none"), ("front sensor dead", "front")]
+            .iter()
+            .map(|(label, fault)| {
+                let scenario = FaultScenario::parse(fault).unwrap();
+                let r = evaluate(
+                    &policy,
+                    &scenario,
+                    &SimConfig::default(),
+                    &protocol,
+                    &worlds,
+                    &|| {},
+                )
+                .unwrap();
+                ((*label).to_owned(), r)
+            })
+            .collect();
+        Sample { world, results }
+    })
 }

@@ -1,0 +1,651 @@
+//! The `ftnav reproduce` report: its data (`results.json`), its figures and `report.html`.
+
+use crate::claims::{Claim, Comparison};
+use crate::figures::steps_histograms;
+use crate::figures::survival_bars;
+use crate::figures::{coverage_heatmaps, CoveragePanel};
+use crate::figures::{distance_boxplot, episode_distances};
+use crate::figures::{training_curves, TrainingRun as CurveRun};
+use crate::figures::{trajectories, TrajectoryStyle};
+use crate::figures::{Figure, FigureError};
+use crate::html::{Cell, CellClass, HtmlError, HtmlReport, Table};
+use crate::results::ResultEntry;
+use ftnav_learn::eval::{EvalWorld, ScenarioResult};
+use ftnav_learn::train::GenerationRecord;
+use ftnav_sim::env::SimConfig;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use thiserror::Error;
+
+/// The sizes of a reproduce run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Whether this is the small `--quick` run.
+    pub quick: bool,
+    /// Master seed of training and evaluation.
+    pub seed: u64,
+    /// Main-phase generations of training.
+    pub generations: u64,
+    /// Fine-tuning generations.
+    pub fine_tune_generations: u64,
+    /// Episodes per (policy, fault) and maze.
+    pub episodes: u32,
+    /// Held-out mazes.
+    pub held_out_mazes: u32,
+    /// Episodes per arena experiment.
+    pub transfer_episodes: u32,
+    /// Episodes per robustness cell.
+    pub robustness_episodes: u32,
+    /// Seed of the test maze.
+    pub test_maze_seed: u64,
+}
+
+/// Where a learned policy came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicySource {
+    /// The policy.
+    pub policy: String,
+    /// Shipped or trained (and where).
+    pub source: String,
+    /// Its validation mean return.
+    pub validation_score: f64,
+    /// Generations it was trained for.
+    pub generations: u64,
+    /// Training seed.
+    pub seed: u64,
+}
+
+/// A training history.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRun {
+    /// The policy.
+    pub policy: String,
+    /// One record per generation.
+    pub history: Vec<GenerationRecord>,
+    /// Wall-clock seconds of training.
+    pub seconds: f64,
+}
+
+/// Results at one sensor-noise level.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseLevel {
+    /// Fraction of outlier readings (short, max-range and random, a third each).
+    pub outlier_rate: f64,
+    /// One entry per policy, no faults.
+    pub results: Vec<ResultEntry>,
+}
+
+/// Everything a reproduce run measured; written as `results.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReproduceData {
+    /// The ftnav version.
+    pub ftnav_version: String,
+    /// The command line.
+    pub command_line: Vec<String>,
+    /// Sizes and seeds.
+    pub settings: Settings,
+    /// The simulator configuration of the maze experiments.
+    pub sim: SimConfig,
+    /// Where the learned policies came from.
+    pub policies: Vec<PolicySource>,
+    /// The paper's protocol in the test maze.
+    pub results: Vec<ResultEntry>,
+    /// The same in the held-out mazes.
+    pub held_out_results: Vec<ResultEntry>,
+    /// The arena runs (empty arena, then with the obstacle).
+    pub transfer: Vec<ResultEntry>,
+    /// Every policy against every fault type.
+    pub robustness: Vec<ResultEntry>,
+    /// Every policy against sensor-noise levels.
+    pub noise: Vec<NoiseLevel>,
+    /// Statistical comparisons of the paper's pairs.
+    pub comparisons: Vec<Comparison>,
+    /// The claims table.
+    pub claims: Vec<Claim>,
+    /// Training histories.
+    pub training: Vec<TrainingRun>,
+    /// Wall-clock seconds of the whole run.
+    pub seconds: f64,
+    /// Threads used.
+    pub threads: usize,
+}
+
+/// Errors writing the report.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A figure failed.
+    #[error("figure {name}: {source}")]
+    Figure {
+        /// Which figure.
+        name: String,
+        /// Why.
+        source: FigureError,
+    },
+    /// A file could not be written.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+}
+
+fn fig(name: &str, r: Result<Figure, FigureError>) -> Result<Figure, ReportError> {
+    r.map_err(|source| ReportError::Figure {
+        name: name.into(),
+        source,
+    })
+}
+
+/// Formats a fraction as a percentage.
+fn pct(x: f64) -> String {
+    format!("{:.0}%", 100.0 * x)
+}
+
+/// The row of a results table for one entry.
+fn entry_row(e: &ResultEntry) -> Vec<String> {
+    vec![
+        e.policy.clone(),
+        e.fault.clone(),
+        pct(e.survival_rate),
+        format!("{}–{}", pct(e.survival_ci95[0]), pct(e.survival_ci95[1])),
+        format!("{:.1}", e.steps_survived.mean),
+        format!("{:.2}", e.distance_m.median),
+        format!("{:.2}–{:.2}", e.distance_m.q1, e.distance_m.q3),
+        format!("{:.2}", e.coverage_cells.mean),
+        format!("{:.1}", e.mean_return),
+    ]
+}
+
+const ENTRY_HEADERS: [&str; 9] = [
+    "policy",
+    "fault",
+    "survival",
+    "95% CI (Wilson)",
+    "mean steps",
+    "median distance (m)",
+    "distance IQR (m)",
+    "mean cells (8×4)",
+    "mean return",
+];
+
+impl From<HtmlError> for ReportError {
+    fn from(e: HtmlError) -> Self {
+        ReportError::Io {
+            path: "report.html".into(),
+            message: e.to_string(),
+        }
+    }
+}
+
+fn entries_table(caption: &str, entries: &[ResultEntry]) -> Result<Table, ReportError> {
+    let mut t = Table::new(ENTRY_HEADERS);
+    t.caption(caption);
+    for e in entries {
+        let row: Vec<Cell> = entry_row(e)
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| if i < 2 { Cell::new(v) } else { Cell::num(v) })
+            .collect();
+        t.row(row)?;
+    }
+    Ok(t)
+}
+
+fn find<'a>(rs: &'a [ScenarioResult], policy: &str, fault: &str) -> Option<&'a ScenarioResult> {
+    rs.iter()
+        .find(|r| r.policy == policy && r.scenario.name == fault)
+}
+
+fn find_entry<'a>(es: &'a [ResultEntry], policy: &str, fault: &str) -> Option<&'a ResultEntry> {
+    es.iter().find(|e| e.policy == policy && e.fault == fault)
+}
+
+/// Writes the figures into `out/figures` and `out/report.html`.
+///
+/// `test` holds the raw test-maze results (per-episode values and trajectories) behind
+/// `data.results`; `transfer` the arena runs behind `data.transfer`.
+pub fn write_report(
+    data: &ReproduceData,
+    test: &[ScenarioResult],
+    transfer: &[ScenarioResult],
+    maze: &EvalWorld,
+    out: &Path,
+) -> Result<(), ReportError> {
+    let dir = out.join("figures");
+    std::fs::create_dir_all(&dir).map_err(|e| ReportError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let world = &*maze.world;
+    let mut report = HtmlReport::new("ftnav: fault-tolerant navigation — reproduction report");
+    report.paragraph(format!(
+        "ftnav {} reproduces Aznar, Pujol & Rizo (Neurocomputing 345, 2019): a Braitenberg \
+         baseline, a simple end-to-end policy and a modular fault-tolerant policy for a \
+         differential-drive robot with three ultrasonic sensors, evaluated under sensor faults. \
+         {} episodes per (policy, fault) in the test maze (seed {}) and in {} held-out mazes; \
+         {} threads; {:.0} s in all.{}",
+        data.ftnav_version,
+        data.settings.episodes,
+        data.settings.test_maze_seed,
+        data.settings.held_out_mazes,
+        data.threads,
+        data.seconds,
+        if data.settings.quick {
+            " This is a --quick run: too small for conclusions."
+        } else {
+            ""
+        }
+    ));
+
+    // Claims.
+    let s = report.section("The paper's claims");
+    s.paragraph(
+        "Each claim of the paper beside our figure, with the criterion we use to call it \
+         reproduced. Figures are from the test maze.",
+    );
+    let mut t = Table::new(["policy", "fault", "paper", "criterion", "ours", "verdict"]);
+    for c in &data.claims {
+        let verdict = match c.reproduced {
+            Some(true) => Cell::marked("reproduced", CellClass::Reproduced),
+            Some(false) => Cell::marked("not reproduced", CellClass::NotReproduced),
+            None => Cell::marked("not measured", CellClass::Partial),
+        };
+        t.row(vec![
+            Cell::new(c.policy.clone()),
+            Cell::new(c.fault.clone()),
+            Cell::new(c.reported.clone()),
+            Cell::new(c.criterion.clone()),
+            Cell::new(c.ours.clone()),
+            verdict,
+        ])?;
+    }
+    s.table(t);
+
+    // The paper's protocol.
+    let s = report.section("Evaluation in the test maze");
+    s.table(entries_table(
+        "Test maze, all policies and fault masks",
+        &data.results,
+    )?);
+    if !data.held_out_results.is_empty() {
+        s.table(entries_table(
+            "Held-out mazes (not seen in training or testing)",
+            &data.held_out_results,
+        )?);
+    }
+    let bars: Vec<(String, &ResultEntry)> = data
+        .results
+        .iter()
+        .map(|e| (format!("{} / {}", e.policy, e.fault), e))
+        .collect();
+    let bar_refs: Vec<(&str, &ResultEntry)> = bars.iter().map(|(l, e)| (l.as_str(), *e)).collect();
+    let f = fig(
+        "survival",
+        survival_bars(
+            &dir,
+            "survival",
+            "Survival in the test maze (Wilson 95% intervals)",
+            &bar_refs,
+        ),
+    )?;
+    s.figure(
+        &f,
+        "Fraction of episodes with no collision, per policy and fault mask.",
+    );
+
+    // Per (policy, fault) figures.
+    let s = report.section("Per policy and fault");
+    for r in test {
+        let Some(e) = find_entry(&data.results, &r.policy, &r.scenario.name) else {
+            continue;
+        };
+        let key = format!("{}_{}", r.policy, r.scenario.name).replace('+', "-");
+        let sub = s.subsection(&format!("{} — {}", r.policy, r.scenario.name));
+        let f = fig(
+            "histogram",
+            steps_histograms(
+                &dir,
+                &format!("hist_{key}"),
+                &format!("Steps survived: {} / {}", r.policy, r.scenario.name),
+                &[(r.scenario.name.as_str(), e)],
+            ),
+        )?;
+        sub.figure(&f, "Histogram of policy steps survived.");
+        let d = episode_distances(r);
+        let f = fig(
+            "boxplot",
+            distance_boxplot(
+                &dir,
+                &format!("box_{key}"),
+                &format!("Distance per episode: {} / {}", r.policy, r.scenario.name),
+                &[(r.scenario.name.as_str(), &d)],
+                true,
+            ),
+        )?;
+        sub.figure(&f, "Distance travelled per episode.");
+        let label = format!("{} / {}", r.policy, r.scenario.name);
+        let f = fig(
+            "heatmap",
+            coverage_heatmaps(
+                &dir,
+                &format!("cov_{key}"),
+                &format!("Coverage: {label}"),
+                world,
+                &[CoveragePanel::paper(&label, &e.coverage_map)],
+            ),
+        )?;
+        sub.figure(
+            &f,
+            "Coverage map (80 × 40 cells): entries over all episodes.",
+        );
+        if !r.trajectories.is_empty() {
+            let labels: Vec<String> = r
+                .trajectories
+                .iter()
+                .take(4)
+                .map(crate::figures::episode_label)
+                .collect();
+            let tr: Vec<(&str, &ftnav_learn::eval::Trajectory)> = labels
+                .iter()
+                .map(String::as_str)
+                .zip(r.trajectories.iter())
+                .collect();
+            let style = TrajectoryStyle {
+                cone_every: if r.policy == "braitenberg" { 30 } else { 10 },
+                ..TrajectoryStyle::default()
+            };
+            let f = fig(
+                "trajectories",
+                trajectories(
+                    &dir,
+                    &format!("traj_{key}"),
+                    &format!("Example episodes: {label}"),
+                    world,
+                    &tr,
+                    &style,
+                ),
+            )?;
+            sub.figure(
+                &f,
+                "Example trajectories with the sensor cones (true range, capped at 1 m).",
+            );
+        }
+    }
+
+    // Side-by-side comparisons.
+    let s = report.section("Comparisons");
+    for (title, stem, pairs) in [
+        (
+            "Simple vs fault-tolerant, front sensor dead",
+            "cmp_front",
+            [("simple", "front"), ("fault-tolerant", "front")],
+        ),
+        (
+            "Simple vs fault-tolerant, both side sensors dead",
+            "cmp_sides",
+            [("simple", "sides"), ("fault-tolerant", "sides")],
+        ),
+        (
+            "Learned vs Braitenberg, no faults",
+            "cmp_none",
+            [("simple", "none"), ("braitenberg", "none")],
+        ),
+    ] {
+        let sub = s.subsection(title);
+        let rs: Vec<&ScenarioResult> = pairs.iter().filter_map(|(p, f)| find(test, p, f)).collect();
+        let es: Vec<&ResultEntry> = pairs
+            .iter()
+            .filter_map(|(p, f)| find_entry(&data.results, p, f))
+            .collect();
+        if rs.len() != 2 || es.len() != 2 {
+            continue;
+        }
+        let labels: Vec<String> = rs
+            .iter()
+            .map(|r| format!("{} / {}", r.policy, r.scenario.name))
+            .collect();
+        let panels: Vec<CoveragePanel> = labels
+            .iter()
+            .zip(&es)
+            .map(|(l, e)| CoveragePanel::paper(l, &e.coverage_map))
+            .collect();
+        let f = fig(
+            "comparison heatmap",
+            coverage_heatmaps(
+                &dir,
+                &format!("{stem}_coverage"),
+                &format!("Coverage: {title}"),
+                world,
+                &panels,
+            ),
+        )?;
+        sub.figure(&f, "Coverage maps on one colour scale.");
+        let ds: Vec<Vec<f64>> = rs.iter().map(|r| episode_distances(r)).collect();
+        let series: Vec<(&str, &[f64])> = labels
+            .iter()
+            .map(String::as_str)
+            .zip(ds.iter().map(Vec::as_slice))
+            .collect();
+        let f = fig(
+            "comparison boxplot",
+            distance_boxplot(
+                &dir,
+                &format!("{stem}_distance"),
+                &format!("Distance: {title}"),
+                &series,
+                true,
+            ),
+        )?;
+        sub.figure(&f, "Distance per episode.");
+        if es[0].steps_survived.histogram.counts.len()
+            == es[1].steps_survived.histogram.counts.len()
+            && es[0].steps_survived.histogram.bin_width == es[1].steps_survived.histogram.bin_width
+        {
+            let hs: Vec<(&str, &ResultEntry)> = labels
+                .iter()
+                .map(String::as_str)
+                .zip(es.iter().copied())
+                .collect();
+            let f = fig(
+                "comparison histogram",
+                steps_histograms(
+                    &dir,
+                    &format!("{stem}_steps"),
+                    &format!("Steps survived: {title}"),
+                    &hs,
+                ),
+            )?;
+            sub.figure(&f, "Histograms of steps survived.");
+        }
+    }
+    let mut t = Table::new([
+        "comparison",
+        "metric",
+        "a",
+        "b",
+        "a: median [95% CI]",
+        "b: median [95% CI]",
+        "test",
+        "p",
+        "effect",
+    ]);
+    t.caption("Two-sample tests: Fisher's exact test for survival (effect: difference of rates), Mann–Whitney U for distance and coverage (effect: Cliff's δ, positive when a is larger); bootstrap 95% intervals of medians (survival: Wilson intervals).");
+    for c in &data.comparisons {
+        t.row(vec![
+            Cell::new(c.title.clone()),
+            Cell::new(c.metric.clone()),
+            Cell::new(c.a.clone()),
+            Cell::new(c.b.clone()),
+            Cell::num(format!(
+                "{:.2} [{:.2}, {:.2}]",
+                c.median_a, c.ci95_a[0], c.ci95_a[1]
+            )),
+            Cell::num(format!(
+                "{:.2} [{:.2}, {:.2}]",
+                c.median_b, c.ci95_b[0], c.ci95_b[1]
+            )),
+            Cell::new(c.test.clone()),
+            Cell::num(format!("{:.2e}", c.p_value)),
+            Cell::num(format!("{:+.2}", c.effect)),
+        ])?;
+    }
+    s.table(t);
+
+    // Training.
+    let s = report.section("Training");
+    let runs: Vec<CurveRun> = data
+        .training
+        .iter()
+        .filter(|r| !r.history.is_empty())
+        .map(|r| CurveRun {
+            label: &r.policy,
+            history: &r.history,
+        })
+        .collect();
+    if !runs.is_empty() {
+        let f = fig(
+            "training",
+            training_curves(
+                &dir,
+                "training",
+                "Training: best and mean candidate return per generation",
+                &runs,
+            ),
+        )?;
+        s.figure(
+            &f,
+            "CMA-ES training curves; the fine-tuning phase is shaded.",
+        );
+    }
+    let mut t = Table::new([
+        "policy",
+        "source",
+        "validation mean return",
+        "generations",
+        "seed",
+        "training seconds",
+    ]);
+    for (p, r) in data.policies.iter().zip(&data.training) {
+        t.row(vec![
+            Cell::new(p.policy.clone()),
+            Cell::new(p.source.clone()),
+            Cell::num(format!("{:.2}", p.validation_score)),
+            Cell::num(p.generations.to_string()),
+            Cell::num(p.seed.to_string()),
+            Cell::num(format!("{:.1}", r.seconds)),
+        ])?;
+    }
+    s.table(t);
+
+    // Transfer.
+    let s = report.section("Transfer experiments (arena, in simulation)");
+    s.paragraph(
+        "The fault-tolerant policy with the front sensor dead, in the paper's 1.6 m × 2 m arena \
+         for 90 s (13 steps of 7 s), from a fixed start facing along the long side: the empty \
+         arena, and the same arena with a 0.2 m obstacle 0.5 m ahead of the start. Episodes \
+         differ only in their noise.",
+    );
+    s.table(entries_table("Arena runs", &data.transfer)?);
+    for (r, e) in transfer.iter().zip(&data.transfer) {
+        if r.trajectories.is_empty() {
+            continue;
+        }
+        let arena = match transfer.iter().position(|x| std::ptr::eq(x, r)) {
+            Some(0) => ftnav_sim::world::arena::WorldSpec::Arena,
+            _ => ftnav_sim::world::arena::WorldSpec::ArenaObstacle,
+        };
+        let Ok(aw) = arena.build(&data.sim.maze, 0) else {
+            continue;
+        };
+        let stem = if matches!(arena, ftnav_sim::world::arena::WorldSpec::Arena) {
+            "arena"
+        } else {
+            "arena_obstacle"
+        };
+        let labels: Vec<String> = r
+            .trajectories
+            .iter()
+            .take(4)
+            .map(crate::figures::episode_label)
+            .collect();
+        let tr: Vec<(&str, &ftnav_learn::eval::Trajectory)> = labels
+            .iter()
+            .map(String::as_str)
+            .zip(r.trajectories.iter())
+            .collect();
+        let f = fig(
+            "arena trajectories",
+            trajectories(
+                &dir,
+                &format!("traj_{stem}"),
+                &format!("Arena ({stem}): fault-tolerant, front dead"),
+                &aw,
+                &tr,
+                &TrajectoryStyle::default(),
+            ),
+        )?;
+        s.figure(
+            &f,
+            format!("{} of episodes survive the 90 s.", pct(e.survival_rate)),
+        );
+    }
+
+    // Robustness.
+    let s = report.section("Robustness beyond the paper");
+    s.paragraph(
+        "Every policy against every fault type on the front sensor (dead, stuck at 1 m, extra \
+         noise σ = 0.3 m, 30% dropouts, a −0.3 m bias, death at step 30) and a weak left motor \
+         (half speed); undetected faults leave ξ = 1. Test maze.",
+    );
+    s.table(entries_table("Fault types", &data.robustness)?);
+    let bars: Vec<(String, &ResultEntry)> = data
+        .robustness
+        .iter()
+        .map(|e| (format!("{} / {}", e.policy, e.fault), e))
+        .collect();
+    let bar_refs: Vec<(&str, &ResultEntry)> = bars.iter().map(|(l, e)| (l.as_str(), *e)).collect();
+    let f = fig(
+        "robustness",
+        survival_bars(
+            &dir,
+            "robustness",
+            "Survival against fault types",
+            &bar_refs,
+        ),
+    )?;
+    s.figure(&f, "Survival against each fault type.");
+    let mut t = Table::new([
+        "outlier rate",
+        "policy",
+        "survival",
+        "95% CI",
+        "median distance (m)",
+        "mean cells",
+    ]);
+    t.caption("Sensor-noise sweep: the fraction of outlier readings (short, max-range and random, a third each) of the beam model; no faults, test maze.");
+    for level in &data.noise {
+        for e in &level.results {
+            t.row(vec![
+                Cell::num(pct(level.outlier_rate)),
+                Cell::new(e.policy.clone()),
+                Cell::num(pct(e.survival_rate)),
+                Cell::num(format!(
+                    "{}–{}",
+                    pct(e.survival_ci95[0]),
+                    pct(e.survival_ci95[1])
+                )),
+                Cell::num(format!("{:.2}", e.distance_m.median)),
+                Cell::num(format!("{:.2}", e.coverage_cells.mean)),
+            ])?;
+        }
+    }
+    s.table(t);
+
+    let s = report.section("How this report was made");
+    s.pre(data.command_line.join(" "));
+    s.paragraph("All numbers are in results.json beside this file; every figure is in figures/ as SVG and PNG.");
+    report.write(&out.join("report.html"))?;
+    Ok(())
+}
