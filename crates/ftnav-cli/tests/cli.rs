@@ -253,3 +253,216 @@ fn bench_json_reports_the_documented_fields() {
     }
     assert_eq!(v["collided_episodes"], 0);
 }
+
+fn training_rows_without_seconds(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("training.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect()
+}
+
+#[test]
+fn a_resumed_training_run_ends_bit_identical() {
+    let whole = tmp("train-whole");
+    let parts = tmp("train-parts");
+    let common = [
+        "train",
+        "--policy",
+        "simple",
+        "--generations",
+        "4",
+        "--fine-tune",
+        "2",
+        "--checkpoint-every",
+        "1",
+        "--quiet",
+    ];
+    let mut a: Vec<&str> = common.to_vec();
+    a.extend(["--out", whole.to_str().unwrap()]);
+    let o = ftnav(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Stop part-way (after 3 generations), then resume from the checkpoint.
+    let mut b: Vec<&str> = common.to_vec();
+    b.extend(["--stop-after", "3", "--out", parts.to_str().unwrap()]);
+    let o = ftnav(&b);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !parts.join("policy.json").exists(),
+        "a stopped run has no policy yet"
+    );
+    assert!(stderr(&o).contains("--resume"));
+    let o = ftnav(&["train", "--resume", parts.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let policy = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("policy.json")).unwrap()).unwrap()
+    };
+    assert_eq!(policy(&whole)["weights"], policy(&parts)["weights"]);
+    assert_eq!(policy(&whole)["score"], policy(&parts)["score"]);
+    assert_eq!(
+        training_rows_without_seconds(&whole),
+        training_rows_without_seconds(&parts)
+    );
+    // The trained file evaluates, and a damaged one is a clear error.
+    let ev = tmp("eval-trained");
+    let p = whole.join("policy.json");
+    let o = ftnav(&[
+        "eval",
+        "--policy",
+        p.to_str().unwrap(),
+        "--faults",
+        "none",
+        "--episodes",
+        "3",
+        "--quiet",
+        "--out",
+        ev.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut v = policy(&whole);
+    v["weights"] = serde_json::json!([0.0, 1.0]);
+    let bad = whole.join("bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let out = tmp("eval-bad-policy");
+    assert_bad_input(
+        &[
+            "eval",
+            "--policy",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &out,
+        "1122",
+    );
+    v["format_version"] = serde_json::json!(7);
+    std::fs::write(&bad, v.to_string()).unwrap();
+    assert_bad_input(
+        &[
+            "eval",
+            "--policy",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &out,
+        "version 7",
+    );
+}
+
+#[test]
+fn resume_without_a_checkpoint_is_a_clear_error() {
+    let dir = tmp("no-checkpoint");
+    std::fs::create_dir_all(&dir).unwrap();
+    let o = ftnav(&["train", "--resume", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("checkpoint.json"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_shipped_policies_evaluate() {
+    let dir = tmp("shipped");
+    let o = ftnav(&[
+        "eval",
+        "--policy",
+        "simple,fault-tolerant",
+        "--faults",
+        "none,front",
+        "--episodes",
+        "4",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = results_without_timing(&dir);
+    let names: Vec<&str> = v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["policy"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["simple", "simple", "fault-tolerant", "fault-tolerant"]
+    );
+}
+
+#[test]
+fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
+    let dir = tmp("reproduce");
+    let o = ftnav(&[
+        "reproduce",
+        "--quick",
+        "--pretrained",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    for section in [
+        "The paper&#39;s claims",
+        "Evaluation in the test maze",
+        "Per policy and fault",
+        "Comparisons",
+        "Training",
+        "Transfer experiments",
+        "Robustness beyond the paper",
+    ] {
+        let plain = section.replace("&#39;", "'");
+        assert!(
+            html.contains(section) || html.contains(&plain),
+            "section {section} missing"
+        );
+    }
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "self-contained"
+    );
+    // Every claim of SPEC §9 is in the table, and its figure is the one in results.json.
+    let claims = v["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), 10);
+    for c in claims {
+        let ours = c["ours"]
+            .as_str()
+            .unwrap()
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        assert!(
+            html.contains(&ours),
+            "claim figure `{ours}` not in the report"
+        );
+    }
+    // The survival rates of the test-maze table are those of results.json.
+    for e in v["results"].as_array().unwrap() {
+        let pct = format!("{:.0}%", 100.0 * e["survival_rate"].as_f64().unwrap());
+        assert!(html.contains(&pct));
+    }
+    // 7 masks × 3 policies: a histogram, a box plot and a coverage map each, SVG and PNG.
+    let figures = dir.join("figures");
+    for stem in [
+        "hist_simple_front",
+        "box_fault-tolerant_sides",
+        "cov_braitenberg_none",
+        "training",
+        "survival",
+        "robustness",
+        "cmp_front_coverage",
+        "traj_arena",
+    ] {
+        let svg = std::fs::read_to_string(figures.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.trim_start().starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{stem}"
+        );
+        let png = std::fs::read(figures.join(format!("{stem}.png"))).unwrap();
+        assert!(
+            png.len() > 1000 && png.starts_with(b"\x89PNG\r\n\x1a\n"),
+            "{stem}"
+        );
+    }
+}

@@ -1,0 +1,181 @@
+//! Integration tests of the environment contract: determinism, the reward of SPEC §5,
+//! episode ends, perception moves, faults and configuration errors.
+
+use ftnav_sim::env::{Env, ResetOptions, SimConfig, Step};
+use ftnav_sim::faults::FaultSpec;
+use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::{Pose, Segment, Vec2, World};
+use std::sync::Arc;
+
+fn rollout(env: &mut Env, opts: &ResetOptions, cmd: WheelCommand) -> Vec<Step> {
+    env.reset_with(opts).unwrap();
+    let mut steps = Vec::new();
+    loop {
+        let s = env.step(cmd);
+        steps.push(s);
+        if s.done() {
+            return steps;
+        }
+    }
+}
+
+#[test]
+fn same_seed_gives_a_bit_identical_episode() {
+    let opts = ResetOptions::from_seed(42);
+    let mut a = Env::new(SimConfig::default()).unwrap();
+    let mut b = Env::new(SimConfig::default()).unwrap();
+    let cmd = WheelCommand::new(30, 34);
+    let ra = rollout(&mut a, &opts, cmd);
+    let rb = rollout(&mut b, &opts, cmd);
+    assert_eq!(ra, rb);
+    // Bitwise, not just approximately equal.
+    let bits = |s: &[Step]| -> Vec<u64> {
+        s.iter()
+            .flat_map(|x| {
+                [
+                    x.info.pose.x.to_bits(),
+                    x.info.pose.y.to_bits(),
+                    x.reward.to_bits(),
+                ]
+            })
+            .collect()
+    };
+    assert_eq!(bits(&ra), bits(&rb));
+    let rc = rollout(&mut a, &ResetOptions::from_seed(43), cmd);
+    assert_ne!(ra, rc, "another seed gives another episode");
+}
+
+/// A 4 m × 4 m box with the robot in the middle: nothing to hit for a while.
+fn open_box() -> Arc<World> {
+    let p = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(4.0, 0.0),
+        Vec2::new(4.0, 4.0),
+        Vec2::new(0.0, 4.0),
+    ];
+    Arc::new(World::new((0..4).map(|i| Segment::new(p[i], p[(i + 1) % 4])).collect()).unwrap())
+}
+
+fn quiet_config() -> SimConfig {
+    let mut cfg = SimConfig::default();
+    cfg.robot.motion_noise.enabled = false;
+    cfg.sensors.noise.enabled = false;
+    cfg.robot.compass.sigma_deg = 0.0;
+    cfg
+}
+
+fn start(env: &mut Env, pose: Pose, faults: FaultSpec) {
+    env.reset_with(&ResetOptions {
+        seed: 1,
+        maze_seed: None,
+        start: Some(pose),
+        faults,
+    })
+    .unwrap();
+}
+
+#[test]
+fn reward_is_forward_factor_times_visited_cells() {
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    start(&mut env, Pose::new(0.5, 0.5, 0.0), FaultSpec::healthy());
+    // Straight at 40 units for 4 s: 0.154 m, within the first 1 m cell → reward 1.
+    let s = env.step(WheelCommand::new(40, 40));
+    assert_eq!(s.reward, 1.0);
+    // A turn-in-place step earns nothing (vl·vr < 0).
+    assert_eq!(env.step(WheelCommand::new(-20, 20)).reward, 0.0);
+    // Too slow (v_min = 5), too unequal (v_err = 20), backwards: nothing.
+    for cmd in [(5, 5), (10, 30), (-30, -30)] {
+        assert_eq!(
+            env.step(WheelCommand::new(cmd.0, cmd.1)).reward,
+            0.0,
+            "{cmd:?}"
+        );
+    }
+    // 6 and 25 differ by 19 < 20: rewarded.
+    assert!(env.step(WheelCommand::new(6, 25)).reward >= 1.0);
+}
+
+#[test]
+fn collision_terminates_and_earns_nothing() {
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    // 0.2 m from the right wall, facing it: the footprint (r = 0.09) touches after 0.11 m.
+    start(&mut env, Pose::new(3.8, 2.0, 0.0), FaultSpec::healthy());
+    let s = env.step(WheelCommand::new(50, 50));
+    assert!(s.terminated && !s.truncated);
+    assert_eq!(s.reward, 0.0);
+    assert!(s.info.collided);
+    assert!(
+        (s.info.pose.x - (4.0 - 0.09)).abs() < 1e-6,
+        "stops at contact: {}",
+        s.info.pose.x
+    );
+    // Stepping a finished episode changes nothing.
+    assert_eq!(env.step(WheelCommand::new(50, 50)), s);
+    assert_eq!(env.summary(0.0).steps_survived, 0);
+}
+
+#[test]
+fn episode_is_truncated_after_max_steps_and_perception_does_not_count() {
+    let mut cfg = quiet_config();
+    cfg.episode.max_steps = 3;
+    let mut env = Env::new(cfg).unwrap();
+    env.set_world(open_box());
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), FaultSpec::healthy());
+    let spin = WheelCommand::new(-10, 10);
+    for _ in 0..5 {
+        let p = env.perceive(spin, 1.0);
+        assert!(!p.done());
+        assert_eq!(p.reward, 0.0);
+    }
+    assert_eq!(env.steps(), 0);
+    assert!(!env.step(spin).done());
+    assert!(!env.step(spin).done());
+    let last = env.step(spin);
+    assert!(last.truncated && !last.terminated);
+    assert!((last.info.elapsed - (5.0 + 3.0 * 4.0)).abs() < 1e-9);
+}
+
+#[test]
+fn dead_sensors_read_max_range_and_are_marked_in_xi() {
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    let faults = FaultSpec::parse("front").unwrap();
+    // In the middle of the box: every sensor would read 2 − 0.09 = 1.91 m if it worked.
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), faults);
+    let s = env.step(WheelCommand::new(0, 0));
+    assert_eq!(s.observation.ranges[1], 1.0);
+    assert_eq!(s.observation.working, [true, false, true]);
+    assert!((s.info.true_ranges[1] - 1.91).abs() < 1e-9);
+    // The working side sensors read it: (2 − 0.09) / 4.
+    assert!((s.observation.ranges[0] - 1.91 / 4.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_weak_motor_shows_in_the_encoders() {
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    start(
+        &mut env,
+        Pose::new(1.0, 2.0, 0.0),
+        FaultSpec::parse("motor:left=0.5").unwrap(),
+    );
+    env.step(WheelCommand::new(40, 40));
+    let s = env.step(WheelCommand::new(40, 40));
+    assert_eq!(s.observation.encoders, [20, 40]);
+}
+
+#[test]
+fn a_bad_config_names_the_field() {
+    let mut cfg = SimConfig::default();
+    cfg.sensors.noise.w_hit = 0.5;
+    let e = Env::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("sensors.noise"), "{e}");
+    let mut cfg = SimConfig::default();
+    cfg.episode.max_steps = 0;
+    let e = Env::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("`episode.max_steps`"), "{e}");
+    let err = toml::from_str::<SimConfig>("[robot]\nradius = 0.1\nwheel = 2\n").unwrap_err();
+    assert!(err.to_string().contains("wheel"), "{err}");
+}
