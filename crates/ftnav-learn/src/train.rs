@@ -603,6 +603,32 @@ mod tests {
     }
 
     #[test]
+    fn training_is_bit_identical_for_any_thread_count() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                run_to_end(Trainer::new(tiny(Architecture::Simple), SimConfig::default()).unwrap())
+            })
+        };
+        let (one, three) = (run(1), run(3));
+        assert_eq!(one.chosen(), three.chosen());
+        assert_eq!(
+            one.history()
+                .iter()
+                .map(|r| r.mean.to_bits())
+                .collect::<Vec<_>>(),
+            three
+                .history()
+                .iter()
+                .map(|r| r.mean.to_bits())
+                .collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
     fn generation_episodes_are_shared_by_candidates_and_new_each_generation() {
         let t = Trainer::new(tiny(Architecture::FaultTolerant), SimConfig::default()).unwrap();
         let a = t.generation_episodes(Phase::Main, 0);

@@ -193,6 +193,44 @@ fn entries_table(caption: &str, entries: &[ResultEntry]) -> Result<Table, Report
     Ok(t)
 }
 
+/// Survival bars of entries labelled "policy / fault".
+fn survival_figure(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    entries: &[ResultEntry],
+) -> Result<Figure, ReportError> {
+    let labels: Vec<String> = entries
+        .iter()
+        .map(|e| format!("{} / {}", e.policy, e.fault))
+        .collect();
+    let bars: Vec<(&str, &ResultEntry)> = labels.iter().map(String::as_str).zip(entries).collect();
+    fig(stem, survival_bars(dir, stem, title, &bars))
+}
+
+/// Example trajectories (the first four) of one result over `world`.
+fn trajectory_figure(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    world: &ftnav_sim::World,
+    r: &ScenarioResult,
+    style: &TrajectoryStyle,
+) -> Result<Figure, ReportError> {
+    let labels: Vec<String> = r
+        .trajectories
+        .iter()
+        .take(4)
+        .map(crate::figures::episode_label)
+        .collect();
+    let tr: Vec<(&str, &ftnav_learn::eval::Trajectory)> = labels
+        .iter()
+        .map(String::as_str)
+        .zip(r.trajectories.iter())
+        .collect();
+    fig(stem, trajectories(dir, stem, title, world, &tr, style))
+}
+
 fn find<'a>(rs: &'a [ScenarioResult], policy: &str, fault: &str) -> Option<&'a ScenarioResult> {
     rs.iter()
         .find(|r| r.policy == policy && r.scenario.name == fault)
@@ -275,20 +313,11 @@ pub fn write_report(
             &data.held_out_results,
         )?);
     }
-    let bars: Vec<(String, &ResultEntry)> = data
-        .results
-        .iter()
-        .map(|e| (format!("{} / {}", e.policy, e.fault), e))
-        .collect();
-    let bar_refs: Vec<(&str, &ResultEntry)> = bars.iter().map(|(l, e)| (l.as_str(), *e)).collect();
-    let f = fig(
+    let f = survival_figure(
+        &dir,
         "survival",
-        survival_bars(
-            &dir,
-            "survival",
-            "Survival in the test maze (Wilson 95% intervals)",
-            &bar_refs,
-        ),
+        "Survival in the test maze (Wilson 95% intervals)",
+        &data.results,
     )?;
     s.figure(
         &f,
@@ -341,31 +370,17 @@ pub fn write_report(
             "Coverage map (80 × 40 cells): entries over all episodes.",
         );
         if !r.trajectories.is_empty() {
-            let labels: Vec<String> = r
-                .trajectories
-                .iter()
-                .take(4)
-                .map(crate::figures::episode_label)
-                .collect();
-            let tr: Vec<(&str, &ftnav_learn::eval::Trajectory)> = labels
-                .iter()
-                .map(String::as_str)
-                .zip(r.trajectories.iter())
-                .collect();
             let style = TrajectoryStyle {
                 cone_every: if r.policy == "braitenberg" { 30 } else { 10 },
                 ..TrajectoryStyle::default()
             };
-            let f = fig(
-                "trajectories",
-                trajectories(
-                    &dir,
-                    &format!("traj_{key}"),
-                    &format!("Example episodes: {label}"),
-                    world,
-                    &tr,
-                    &style,
-                ),
+            let f = trajectory_figure(
+                &dir,
+                &format!("traj_{key}"),
+                &format!("Example episodes: {label}"),
+                world,
+                r,
+                &style,
             )?;
             sub.figure(
                 &f,
@@ -548,43 +563,27 @@ pub fn write_report(
          differ only in their noise.",
     );
     s.table(entries_table("Arena runs", &data.transfer)?);
-    for (r, e) in transfer.iter().zip(&data.transfer) {
+    let arenas = [
+        (ftnav_sim::world::arena::WorldSpec::Arena, "arena"),
+        (
+            ftnav_sim::world::arena::WorldSpec::ArenaObstacle,
+            "arena_obstacle",
+        ),
+    ];
+    for ((r, e), (arena, stem)) in transfer.iter().zip(&data.transfer).zip(arenas) {
         if r.trajectories.is_empty() {
             continue;
         }
-        let arena = match transfer.iter().position(|x| std::ptr::eq(x, r)) {
-            Some(0) => ftnav_sim::world::arena::WorldSpec::Arena,
-            _ => ftnav_sim::world::arena::WorldSpec::ArenaObstacle,
-        };
         let Ok(aw) = arena.build(&data.sim.maze, 0) else {
             continue;
         };
-        let stem = if matches!(arena, ftnav_sim::world::arena::WorldSpec::Arena) {
-            "arena"
-        } else {
-            "arena_obstacle"
-        };
-        let labels: Vec<String> = r
-            .trajectories
-            .iter()
-            .take(4)
-            .map(crate::figures::episode_label)
-            .collect();
-        let tr: Vec<(&str, &ftnav_learn::eval::Trajectory)> = labels
-            .iter()
-            .map(String::as_str)
-            .zip(r.trajectories.iter())
-            .collect();
-        let f = fig(
-            "arena trajectories",
-            trajectories(
-                &dir,
-                &format!("traj_{stem}"),
-                &format!("Arena ({stem}): fault-tolerant, front dead"),
-                &aw,
-                &tr,
-                &TrajectoryStyle::default(),
-            ),
+        let f = trajectory_figure(
+            &dir,
+            &format!("traj_{stem}"),
+            &format!("Arena ({stem}): fault-tolerant, front dead"),
+            &aw,
+            r,
+            &TrajectoryStyle::default(),
         )?;
         s.figure(
             &f,
@@ -600,20 +599,11 @@ pub fn write_report(
          (half speed); undetected faults leave ξ = 1. Test maze.",
     );
     s.table(entries_table("Fault types", &data.robustness)?);
-    let bars: Vec<(String, &ResultEntry)> = data
-        .robustness
-        .iter()
-        .map(|e| (format!("{} / {}", e.policy, e.fault), e))
-        .collect();
-    let bar_refs: Vec<(&str, &ResultEntry)> = bars.iter().map(|(l, e)| (l.as_str(), *e)).collect();
-    let f = fig(
+    let f = survival_figure(
+        &dir,
         "robustness",
-        survival_bars(
-            &dir,
-            "robustness",
-            "Survival against fault types",
-            &bar_refs,
-        ),
+        "Survival against fault types",
+        &data.robustness,
     )?;
     s.figure(&f, "Survival against each fault type.");
     let mut t = Table::new([
