@@ -91,7 +91,8 @@ pub const DEFAULT_EVAL_SEED: u64 = 1;
 /// Options of `ftnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Policies to evaluate, comma-separated: braitenberg.
+    /// Policies to evaluate, comma-separated: braitenberg, simple, fault-tolerant (the
+    /// shipped trained policies), or the path of a policy.json written by `ftnav train`.
     #[arg(long, default_value = "braitenberg", value_name = "LIST")]
     pub policy: String,
     /// Fault scenarios, comma-separated, or `all` for the paper's seven masks (none, front,

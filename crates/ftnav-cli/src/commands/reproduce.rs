@@ -125,7 +125,6 @@ fn train_policy(
             dir.display()
         )));
     }
-    let started = Instant::now();
     let (trainer, outcome) = drive(trainer, dir, pool, 25, None, arch.name(), quiet)?;
     if outcome == DriveOutcome::Interrupted {
         eprintln!("interrupted; run the same command again to continue");
@@ -135,7 +134,6 @@ fn train_policy(
         .ok_or_else(|| CliError::Failure(anyhow::anyhow!("training chose no solution")))?;
     let history = trainer.history().to_vec();
     let seconds: f64 = history.iter().map(|r| r.seconds).sum();
-    let _ = started;
     Ok((
         file,
         TrainingRun {
