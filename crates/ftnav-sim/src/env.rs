@@ -315,6 +315,7 @@ pub struct Env {
     faults: FaultSpec,
     streams: Streams,
     step: u32,
+    survived: u32,
     elapsed: f64,
     distance: f64,
     coverage: CoverageGrid,
@@ -352,6 +353,7 @@ impl Env {
             faults: FaultSpec::healthy(),
             streams: Streams::new(0),
             step: 0,
+            survived: 0,
             elapsed: 0.0,
             distance: 0.0,
             coverage,
@@ -480,6 +482,7 @@ impl Env {
         self.faults = opts.faults.clone();
         self.streams = Streams::new(opts.seed);
         self.step = 0;
+        self.survived = 0;
         self.elapsed = 0.0;
         self.distance = 0.0;
         self.done = false;
@@ -521,6 +524,9 @@ impl Env {
         let cmd = cmd.clamped(self.cfg.robot.max_command);
         let collided = self.advance(cmd, seconds);
         self.step += 1;
+        if !collided {
+            self.survived += 1;
+        }
         let reward = if collided {
             0.0
         } else {
@@ -720,7 +726,7 @@ impl Env {
     pub fn summary(&self, episode_return: f64) -> EpisodeSummary {
         let collided = self.last.terminated;
         EpisodeSummary {
-            steps_survived: if collided { self.step - 1 } else { self.step },
+            steps_survived: self.survived,
             collided,
             episode_return,
             distance: self.distance,

@@ -179,3 +179,20 @@ fn a_bad_config_names_the_field() {
     let err = toml::from_str::<SimConfig>("[robot]\nradius = 0.1\nwheel = 2\n").unwrap_err();
     assert!(err.to_string().contains("wheel"), "{err}");
 }
+
+#[test]
+fn a_collision_during_perception_keeps_the_completed_steps() {
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    // 0.5 m from the right wall, facing it.
+    start(&mut env, Pose::new(3.5, 2.0, 0.0), FaultSpec::healthy());
+    // One full policy step of 0.077 m, then perception moves at full speed into the wall.
+    assert!(!env.step(WheelCommand::new(20, 20)).done());
+    let mut s = env.perceive(WheelCommand::new(50, 50), 1.0);
+    while !s.done() {
+        s = env.perceive(WheelCommand::new(50, 50), 1.0);
+    }
+    assert!(s.terminated);
+    assert_eq!(env.steps(), 1);
+    assert_eq!(env.summary(0.0).steps_survived, 1);
+}
