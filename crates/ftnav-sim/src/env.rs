@@ -277,6 +277,14 @@ impl Step {
     }
 }
 
+/// The outcome of one move.
+#[derive(Clone, Copy, Debug)]
+struct Moved {
+    collided: bool,
+    /// Mean wheel speeds of the move (left, right), integer motor units.
+    encoders: [i32; 2],
+}
+
 /// Per-episode random streams.
 #[derive(Clone, Debug)]
 struct Streams {
@@ -391,6 +399,9 @@ impl Env {
     /// Turns the fine coverage map (for figures) on or off; off by default (training
     /// does not need it).
     pub fn set_record_map(&mut self, on: bool) {
+        if on == self.map.is_some() {
+            return;
+        }
         self.map = on.then(|| {
             CoverageGrid::new(
                 self.world.bounds(),
@@ -403,7 +414,9 @@ impl Env {
     /// Turns recording of the pose at every integration piece on or off (for trajectory
     /// figures); off by default.
     pub fn set_record_trace(&mut self, on: bool) {
-        self.trace = on.then(Vec::new);
+        if on != self.trace.is_some() {
+            self.trace = on.then(Vec::new);
+        }
     }
 
     /// The fine coverage map of the current episode, if recorded.
@@ -518,52 +531,48 @@ impl Env {
 
     /// One policy step of a given duration (the policy's own step length).
     pub fn step_for(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
-        if self.done {
-            return self.last;
-        }
-        let cmd = cmd.clamped(self.cfg.robot.max_command);
-        let collided = self.advance(cmd, seconds);
-        self.step += 1;
-        if !collided {
-            self.survived += 1;
-        }
-        let reward = if collided {
-            0.0
-        } else {
-            self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells())
-        };
-        self.finish(reward, collided, true)
+        self.act(cmd, seconds, true)
     }
 
     /// An unrewarded move followed by a reading that does not count as a policy step
     /// (perception moves). A collision ends the episode as in [`Env::step`].
     pub fn perceive(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
+        self.act(cmd, seconds, false)
+    }
+
+    /// A move (clamped to the motor range) and the reading after it; a policy step also
+    /// counts and is scored.
+    fn act(&mut self, cmd: WheelCommand, seconds: f64, policy_step: bool) -> Step {
         if self.done {
             return self.last;
         }
         let cmd = cmd.clamped(self.cfg.robot.max_command);
-        let collided = self.advance(cmd, seconds);
-        self.finish(0.0, collided, false)
-    }
-
-    fn finish(&mut self, reward: f64, collided: bool, policy_step: bool) -> Step {
-        let encoders = self.last.observation.encoders;
-        let (observation, info) = self.observe(encoders, collided, false);
-        let truncated = policy_step && !collided && self.step >= self.cfg.episode.max_steps;
-        self.done = collided || truncated;
+        let moved = self.advance(cmd, seconds);
+        let mut reward = 0.0;
+        if policy_step {
+            self.step += 1;
+            if !moved.collided {
+                self.survived += 1;
+                reward =
+                    self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells());
+            }
+        }
+        let (observation, info) = self.observe(moved.encoders, moved.collided, false);
+        let truncated = policy_step && !moved.collided && self.step >= self.cfg.episode.max_steps;
+        self.done = moved.collided || truncated;
         self.last = Step {
             observation,
             reward,
-            terminated: collided,
+            terminated: moved.collided,
             truncated,
             info,
         };
         self.last
     }
 
-    /// Moves the robot for `seconds` with `cmd`; returns whether it collided. Updates the
-    /// pose, wheel speeds, encoders, distance and coverage.
-    fn advance(&mut self, cmd: WheelCommand, seconds: f64) -> bool {
+    /// Moves the robot for `seconds` with `cmd`. Updates the pose, wheel speeds, distance
+    /// and coverage; returns whether it collided and what the encoders measured.
+    fn advance(&mut self, cmd: WheelCommand, seconds: f64) -> Moved {
         let active = self.faults.active_at(self.step);
         let gains = if active {
             self.faults.motor_gains
@@ -629,8 +638,10 @@ impl Env {
                 0
             }
         };
-        self.last.observation.encoders = [enc(wheel_dist[0]), enc(wheel_dist[1])];
-        collided
+        Moved {
+            collided,
+            encoders: [enc(wheel_dist[0]), enc(wheel_dist[1])],
+        }
     }
 
     /// Reads the sensors and compass at the current pose.

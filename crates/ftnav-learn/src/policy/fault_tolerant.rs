@@ -15,7 +15,7 @@
 //! 2,590 parameters in all.
 
 use super::mlp::{forward, MlpScratch, MlpShape};
-use super::simple::{to_wheel, MAX_COMMAND};
+use super::simple::{encoder_inputs, to_wheel};
 use super::Policy;
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;
@@ -92,6 +92,7 @@ impl FaultTolerantPolicy {
     pub fn reading_values(obs: &Observation) -> [f64; READING_VALUES] {
         let xi = obs.working.map(|w| if w { 1.0 } else { 0.0 });
         let (s, c) = obs.compass.sin_cos();
+        let [vl, vr] = encoder_inputs(obs);
         [
             xi[0],
             xi[1],
@@ -104,8 +105,8 @@ impl FaultTolerantPolicy {
             obs.range_deltas[2],
             s,
             c,
-            f64::from(obs.encoders[0]) / MAX_COMMAND,
-            f64::from(obs.encoders[1]) / MAX_COMMAND,
+            vl,
+            vr,
         ]
     }
 

@@ -23,6 +23,13 @@ pub fn to_wheel(y: f64) -> i32 {
     (y * MAX_COMMAND).clamp(-MAX_COMMAND, MAX_COMMAND).round() as i32
 }
 
+/// The encoders' wheel speeds (left, right) divided by the motor maximum: the speed inputs
+/// of the learned policies.
+#[inline]
+pub fn encoder_inputs(obs: &Observation) -> [f64; 2] {
+    obs.encoders.map(|e| f64::from(e) / MAX_COMMAND)
+}
+
 /// The simple end-to-end policy.
 #[derive(Clone, Debug)]
 pub struct SimplePolicy {
@@ -59,6 +66,7 @@ impl SimplePolicy {
 
     /// The network input for an observation.
     pub fn input(obs: &Observation) -> [f64; 8] {
+        let [vl, vr] = encoder_inputs(obs);
         [
             obs.ranges[0],
             obs.ranges[1],
@@ -66,8 +74,8 @@ impl SimplePolicy {
             obs.range_deltas[0],
             obs.range_deltas[1],
             obs.range_deltas[2],
-            f64::from(obs.encoders[0]) / MAX_COMMAND,
-            f64::from(obs.encoders[1]) / MAX_COMMAND,
+            vl,
+            vr,
         ]
     }
 }

@@ -9,7 +9,7 @@
 //! each at equal scale on both axes, with the colour bar beside the first.
 
 use super::{
-    check_non_empty, draw_heading, map_plot_height, map_view, render, tick, wall_elements,
+    check_non_empty, draw_heading, draw_map_axes, map_plot_height, map_view, render, wall_elements,
     DrawResult, Figure, FigureError, Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };
 use ftnav_sim::geom::Aabb;
@@ -180,16 +180,7 @@ impl HeatPlot<'_> {
             .x_label_area_size(X_AREA)
             .y_label_area_size(Y_AREA)
             .build_cartesian_2d(v.min.x..v.max.x, v.min.y..v.max.y)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| tick(*y))
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style((FONT, TICK_PX))
-            .axis_desc_style((FONT, TICK_PX + 1))
-            .draw()?;
+        draw_map_axes(&mut chart, "x (m)")?;
         chart.draw_series(self.cells(panel))?;
         let halo: Vec<_> = self
             .world

@@ -117,6 +117,31 @@ pub enum FigureError {
 /// The result of drawing onto a backend; any backend error becomes [`FigureError::Draw`].
 pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
+/// The axes of a map figure (heat map, trajectories): metre ticks on both axes, no grid.
+pub(crate) fn draw_map_axes<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    x_desc: &str,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
+        .x_desc(x_desc)
+        .y_desc("y (m)")
+        .label_style((FONT, TICK_PX))
+        .axis_desc_style((FONT, TICK_PX + 1))
+        .draw()?;
+    Ok(())
+}
+
 /// A validated picture that can be drawn onto any plotters backend.
 pub(crate) trait Plot {
     /// Canvas size in pixels (width, height).

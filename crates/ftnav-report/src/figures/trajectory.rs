@@ -8,8 +8,8 @@
 //! metres at equal scale.
 
 use super::{
-    check_non_empty, draw_heading, map_plot_height, map_view, render, series_colour, tick,
-    wall_elements, DrawResult, Figure, FigureError, Plot, FONT, TICK_PX, TITLE_PX,
+    check_non_empty, draw_heading, draw_map_axes, map_plot_height, map_view, render, series_colour,
+    tick, wall_elements, DrawResult, Figure, FigureError, Plot, FONT, TICK_PX, TITLE_PX,
 };
 use ftnav_learn::eval::Trajectory;
 use ftnav_sim::geom::{Aabb, Pose};
@@ -215,16 +215,7 @@ impl Plot for TrajectoryPlot<'_> {
             .x_label_area_size(X_AREA)
             .y_label_area_size(Y_AREA)
             .build_cartesian_2d(v.min.x..v.max.x, v.min.y..v.max.y)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_label_formatter(&|x| tick(*x))
-            .y_label_formatter(&|y| tick(*y))
-            .x_desc(self.cone_note.as_str())
-            .y_desc("y (m)")
-            .label_style((FONT, TICK_PX))
-            .axis_desc_style((FONT, TICK_PX + 1))
-            .draw()?;
+        draw_map_axes(&mut chart, self.cone_note.as_str())?;
         chart.draw_series(wall_elements(self.world))?;
         for (i, sectors) in self.sectors.iter().enumerate() {
             let colour = series_colour(i);
