@@ -145,6 +145,16 @@ pub enum OptimizerArg {
     Full,
 }
 
+/// Spread of the initial search over the network's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SearchScalingArg {
+    /// Every weight and bias starts with standard deviation σ (C = I).
+    Uniform,
+    /// Weights start with σ · 3 / √fan-in, first-layer weights divided by their input's
+    /// typical magnitude; biases with σ.
+    FanIn,
+}
+
 /// Which network to train.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ArchitectureArg {
@@ -169,6 +179,13 @@ pub struct TrainArgs {
     /// Covariance model.
     #[arg(long, value_enum, default_value_t = OptimizerArg::Sep)]
     pub optimizer: OptimizerArg,
+    /// Spread of the initial search over the parameters (see docs/DECISIONS.md).
+    #[arg(long, value_enum, default_value_t = SearchScalingArg::FanIn)]
+    pub search_scaling: SearchScalingArg,
+    /// Draw the 16 candidates of a generation independently instead of in mirrored pairs
+    /// m ± σy with pairwise selection (the default).
+    #[arg(long)]
+    pub independent_sampling: bool,
     /// Master seed of the run.
     #[arg(long, default_value_t = 1, value_name = "S")]
     pub seed: u64,
@@ -193,7 +210,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Continue the run checkpointed in DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults", "search_scaling", "independent_sampling"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]

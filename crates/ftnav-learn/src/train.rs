@@ -4,16 +4,18 @@
 //! the origin, 1000 generations by default) and then fine-tuning (σ 0.01 from the chosen
 //! solution, 200 generations). Every generation:
 //!
+//! - asks CMA-ES for 16 candidates, by default in 8 mirrored pairs m ± σy;
 //! - draws 8 new episodes (maze, start pose, noise, and for the fault-tolerant policy a
 //!   fault mask) from the master seed and the generation number — the same 8 for all
 //!   candidates of the generation (common random numbers, so the ranking is fair);
 //! - scores every candidate by its mean return over them, evaluating the 128 episodes in
 //!   parallel (bit-identical for any number of threads);
-//! - keeps a small hall of fame of the best-scoring candidates.
+//! - keeps a hall of fame of the 64 best-scoring candidates.
 //!
-//! At the end of each phase the hall of fame is re-scored on a fixed set of validation
-//! episodes and the best one is chosen: a single 8-episode score is noisy, and its
-//! maximum over a thousand generations is biased upwards.
+//! At the end of each phase the hall of fame, the optimiser's distribution mean and the
+//! previous phase's choice are re-scored on a fixed set of 400 validation episodes and the best
+//! one is chosen: a single 8-episode score is noisy, and its maximum over a thousand
+//! generations is biased upwards.
 //!
 //! The whole state serializes ([`Trainer`] is `Serialize`/`Deserialize`), so a run
 //! checkpointed and resumed ends bit-identical to an uninterrupted one.
@@ -40,6 +42,55 @@ mod tags {
     pub const OPTIMIZER: u64 = 14;
 }
 
+/// How the initial search distribution is spread over the parameters.
+///
+/// CMA-ES starts every run with step size σ (0.1 in the paper) and a covariance that
+/// decides how σ is shared among the coordinates. The paper gives no more than σ.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum SearchScaling {
+    /// C = I: every weight and bias starts with standard deviation σ.
+    Uniform,
+    /// C = diag(s²) with the scales of
+    /// [`MlpShape::search_scales`](crate::policy::mlp::MlpShape::search_scales): a weight of a layer with
+    /// fan-in k starts with σ · gain / √k, a first-layer weight is further divided by the
+    /// reference magnitude of its input (so a reading in [0, 1] whose useful differences are
+    /// a few hundredths still moves the first layer), and a bias starts with σ.
+    FanIn {
+        /// Gain of the weights (3 by default).
+        gain: f64,
+    },
+}
+
+impl Default for SearchScaling {
+    /// `FanIn { gain: 3 }`.
+    fn default() -> Self {
+        SearchScaling::FanIn { gain: 2.0 }
+    }
+}
+
+impl SearchScaling {
+    /// The relative initial standard deviation of every parameter of `architecture`, or
+    /// `None` for C = I.
+    pub fn initial_stds(self, architecture: Architecture) -> Option<Vec<f64>> {
+        match self {
+            SearchScaling::Uniform => None,
+            SearchScaling::FanIn { gain } => Some(
+                architecture
+                    .networks()
+                    .iter()
+                    .flat_map(|(shape, inputs)| shape.search_scales(gain, inputs))
+                    .collect(),
+            ),
+        }
+    }
+}
+
+/// The scaling of runs checkpointed before [`SearchScaling`] existed.
+fn legacy_scaling() -> SearchScaling {
+    SearchScaling::Uniform
+}
+
 /// Training settings; [`TrainConfig::paper`] is the paper's setting.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -60,15 +111,23 @@ pub struct TrainConfig {
     pub fine_tune_sigma: f64,
     /// Covariance model: separable (default for networks) or full (the paper's).
     pub optimizer: Mode,
+    /// Spread of the initial search over the parameters. Default: fan-in scaling with
+    /// gain 3.
+    #[serde(default = "legacy_scaling")]
+    pub search_scaling: SearchScaling,
+    /// Candidates in mirrored pairs m ± σy with pairwise selection (needs an even
+    /// population). Default: true.
+    #[serde(default)]
+    pub mirrored_sampling: bool,
     /// Master seed of the run.
     pub seed: u64,
     /// Fault scenarios drawn per training episode, with their weights.
     /// Default: `none` only (simple); the seven masks uniformly (fault-tolerant).
     pub faults: Vec<(String, f64)>,
-    /// Candidates kept for validation at the end of a phase. Default 16.
+    /// Candidates kept for validation at the end of a phase. Default 64.
     pub hall_of_fame: usize,
     /// Validation episodes at the end of a phase, spread evenly over the scenarios of
-    /// `faults` (rounded up to a multiple of their number). Default 100.
+    /// `faults` (rounded up to a multiple of their number). Default 400.
     pub validation_episodes: usize,
 }
 
@@ -90,10 +149,12 @@ impl TrainConfig {
             sigma: 0.1,
             fine_tune_sigma: 0.01,
             optimizer: Mode::Separable,
+            search_scaling: SearchScaling::default(),
+            mirrored_sampling: true,
             seed: 1,
             faults,
-            hall_of_fame: 16,
-            validation_episodes: 100,
+            hall_of_fame: 64,
+            validation_episodes: 400,
         }
     }
 }
@@ -209,6 +270,12 @@ impl Trainer {
         if config.population < 2 {
             return Err(invalid("population", "must be at least 2"));
         }
+        if config.mirrored_sampling && config.population % 2 == 1 {
+            return Err(invalid(
+                "population",
+                "must be even with mirrored sampling (or turn mirrored_sampling off)",
+            ));
+        }
         if config.episodes_per_candidate == 0 {
             return Err(invalid("episodes_per_candidate", "must be at least 1"));
         }
@@ -227,8 +294,15 @@ impl Trainer {
                 "needs at least one scenario, with non-negative weights of positive sum",
             ));
         }
+        if let SearchScaling::FanIn { gain } = config.search_scaling {
+            if !(gain.is_finite() && gain > 0.0) {
+                return Err(invalid("search_scaling.gain", "must be finite and > 0"));
+            }
+        }
         let n = config.architecture.parameter_count();
         let options = CmaesOptions {
+            initial_stds: config.search_scaling.initial_stds(config.architecture),
+            mirrored: config.mirrored_sampling,
             mode: config.optimizer,
             sigma0: config.sigma,
             population: Some(config.population),
@@ -454,20 +528,21 @@ impl Trainer {
         self.hall.truncate(cap);
     }
 
-    /// Validates the hall of fame, chooses, and moves on to the next phase.
+    /// Validates the hall of fame and the distribution mean, chooses, and moves on to the
+    /// next phase.
     fn finish_phase(&mut self) -> Result<(), TrainError> {
         let mut contenders: Vec<Candidate> = std::mem::take(&mut self.hall);
         if let Some(c) = self.chosen.take() {
             contenders.insert(0, c);
         }
-        if contenders.is_empty() {
-            // No generation ran: the start point is the solution.
-            contenders.push(Candidate {
-                weights: self.es.mean().to_vec(),
-                score: f64::NAN,
-                generation: self.generation,
-            });
-        }
+        // The distribution mean: never scored during the phase, but often better than any
+        // sampled candidate (it averages out the perturbations). With no generation run it
+        // is the start point.
+        contenders.push(Candidate {
+            weights: self.es.mean().to_vec(),
+            score: f64::NAN,
+            generation: self.generation,
+        });
         let episodes = self.validation_episodes();
         let weights: Vec<Arc<[f64]>> = contenders
             .iter()
@@ -639,6 +714,43 @@ mod tests {
     }
 
     #[test]
+    fn fan_in_scaling_covers_every_parameter() {
+        for arch in [Architecture::Simple, Architecture::FaultTolerant] {
+            assert_eq!(SearchScaling::Uniform.initial_stds(arch), None);
+            let s = SearchScaling::FanIn { gain: 2.0 }
+                .initial_stds(arch)
+                .unwrap();
+            assert_eq!(s.len(), arch.parameter_count());
+            assert!(s.iter().all(|v| v.is_finite() && *v > 0.0));
+        }
+        // Simple policy: the weight from the front reading (input 1) to the first hidden
+        // unit, and the first output bias.
+        let s = SearchScaling::FanIn { gain: 2.0 }
+            .initial_stds(Architecture::Simple)
+            .unwrap();
+        assert_eq!(s[1], 2.0 / 8f64.sqrt() / 0.1);
+        assert_eq!(s[6], 2.0 / 8f64.sqrt());
+        assert_eq!(s[1122 - 2], 1.0);
+    }
+
+    #[test]
+    fn the_scaling_changes_the_run_and_old_checkpoints_mean_uniform() {
+        let base = tiny(Architecture::Simple);
+        let uniform = TrainConfig {
+            search_scaling: SearchScaling::Uniform,
+            ..base.clone()
+        };
+        let a = run_to_end(Trainer::new(base, SimConfig::default()).unwrap());
+        let b = run_to_end(Trainer::new(uniform.clone(), SimConfig::default()).unwrap());
+        assert_ne!(a.chosen(), b.chosen());
+        // A configuration written before the field existed reads as uniform.
+        let mut json = serde_json::to_value(&uniform).unwrap();
+        json.as_object_mut().unwrap().remove("search_scaling");
+        let back: TrainConfig = serde_json::from_value(json).unwrap();
+        assert_eq!(back, uniform);
+    }
+
+    #[test]
     fn bad_settings_name_the_field() {
         let mut c = tiny(Architecture::Simple);
         c.population = 1;
@@ -646,6 +758,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("`population`"), "{e}");
+        let mut c = tiny(Architecture::Simple);
+        c.population = 5;
+        let e = Trainer::new(c, SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`population`") && e.contains("even"), "{e}");
+        let mut c = tiny(Architecture::Simple);
+        c.search_scaling = SearchScaling::FanIn { gain: 0.0 };
+        let e = Trainer::new(c, SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`search_scaling.gain`"), "{e}");
         let mut c = tiny(Architecture::Simple);
         c.faults = vec![("frnt".into(), 1.0)];
         let e = Trainer::new(c, SimConfig::default())

@@ -2,13 +2,13 @@
 
 use super::eval::parse_faults;
 use super::{load_sim_config, prepare_out_dir, thread_pool};
-use crate::cli::{ArchitectureArg, OptimizerArg, TrainArgs};
+use crate::cli::{ArchitectureArg, OptimizerArg, SearchScalingArg, TrainArgs};
 use crate::error::{input, CliError, CliResult};
 use crate::output::{write_atomic, write_json};
 use crate::progress;
 use ftnav_learn::cmaes::Mode;
 use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
-use ftnav_learn::train::{TrainConfig, Trainer};
+use ftnav_learn::train::{SearchScaling, TrainConfig, Trainer};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -114,6 +114,11 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
         OptimizerArg::Sep => Mode::Separable,
         OptimizerArg::Full => Mode::Full,
     };
+    cfg.search_scaling = match args.search_scaling {
+        SearchScalingArg::Uniform => SearchScaling::Uniform,
+        SearchScalingArg::FanIn => SearchScaling::default(),
+    };
+    cfg.mirrored_sampling = !args.independent_sampling;
     if let Some(list) = &args.faults {
         cfg.faults = parse_faults(list)?
             .into_iter()

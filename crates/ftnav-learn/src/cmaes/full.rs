@@ -107,6 +107,17 @@ impl FullCovariance {
         }
     }
 
+    /// C = diag(s²) for standard deviations `s`: B = I, D = s.
+    pub(crate) fn diagonal(s: &[f64]) -> Self {
+        let mut cov = Self::identity(s.len());
+        let n = cov.n;
+        for (i, v) in s.iter().enumerate() {
+            cov.c[i * n + i] = v * v;
+        }
+        cov.d.copy_from_slice(s);
+        cov
+    }
+
     /// Checks that a deserialized state is consistent.
     pub(crate) fn check(&self, n: usize) -> Result<(), String> {
         if self.n != n || self.c.len() != n * n || self.b.len() != n * n || self.d.len() != n {

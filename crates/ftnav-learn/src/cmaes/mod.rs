@@ -40,7 +40,9 @@
 //!
 //! Deviations from the tutorial: positive recombination weights only (no
 //! active CMA), c_m = 1, no bounds or restarts; eigenvalues below 1e-20 × the
-//! largest are clamped before taking square roots.
+//! largest are clamped before taking square roots. Options beyond it: initial
+//! per-coordinate scales ([`CmaesOptions::initial_stds`], pycma's `CMA_stds`)
+//! and mirrored sampling with pairwise selection ([`CmaesOptions::mirrored`]).
 
 mod error;
 mod full;
@@ -161,7 +163,8 @@ impl Work {
 
 impl Cmaes {
     /// Validates `options` and starts a run at mean `x0` (length `dim`, finite)
-    /// with step size `sigma0` and C = I.
+    /// with step size `sigma0` and C = I (or diag(s²) with
+    /// [`CmaesOptions::initial_stds`]).
     pub fn new(options: CmaesOptions, x0: &[f64]) -> Result<Self, CmaesError> {
         options.validate()?;
         let n = options.dim;
@@ -176,9 +179,11 @@ impl Cmaes {
             return Err(CmaesError::NonFiniteX0 { index, value });
         }
         let lambda = options.lambda();
-        let cov = match options.mode {
-            Mode::Separable => Covariance::Separable(SepCovariance::identity(n)),
-            Mode::Full => Covariance::Full(FullCovariance::identity(n)),
+        let cov = match (options.mode, &options.initial_stds) {
+            (Mode::Separable, None) => Covariance::Separable(SepCovariance::identity(n)),
+            (Mode::Separable, Some(s)) => Covariance::Separable(SepCovariance::diagonal(s)),
+            (Mode::Full, None) => Covariance::Full(FullCovariance::identity(n)),
+            (Mode::Full, Some(s)) => Covariance::Full(FullCovariance::diagonal(s)),
         };
         let rng = ChaCha8Rng::seed_from_u64(options.seed);
         let core = Core {
@@ -242,6 +247,16 @@ impl Cmaes {
         self.sample_start = RngState::capture(&self.rng);
         let w = &mut self.work;
         fill_standard_normal(&mut self.rng, &mut w.z);
+        if self.core.options.mirrored {
+            // Every odd candidate is the mirror image of the one before it.
+            let n = self.core.mean.len();
+            for pair in w.z.chunks_exact_mut(2 * n) {
+                let (a, b) = pair.split_at_mut(n);
+                for (bi, ai) in b.iter_mut().zip(a.iter()) {
+                    *bi = -ai;
+                }
+            }
+        }
         match &mut self.core.cov {
             Covariance::Separable(c) => c.sample(&w.z, &mut w.y),
             Covariance::Full(c) => c.sample(&w.z, &mut w.y),
@@ -305,6 +320,22 @@ impl Cmaes {
     fn rank(&mut self, fitness: &[f64]) {
         let order = &mut self.work.order;
         order.sort_unstable_by(|&a, &b| fitness[a].total_cmp(&fitness[b]).then(a.cmp(&b)));
+        if self.core.options.mirrored {
+            // Pairwise selection: the better of each mirrored pair (ties: the first)
+            // ahead of every loser, each group in fitness order. The overall best stays
+            // first and the overall worst last.
+            let loses = |k: usize| {
+                let mate = k ^ 1;
+                fitness[mate]
+                    .total_cmp(&fitness[k])
+                    .then(mate.cmp(&k))
+                    .is_lt()
+            };
+            let (mut winners, losers): (Vec<usize>, Vec<usize>) =
+                order.iter().partition(|&&k| !loses(k));
+            winners.extend(losers);
+            order.copy_from_slice(&winners);
+        }
         self.core.evaluations += fitness.len() as u64;
         let top = order[0];
         let f = fitness[top];

@@ -60,6 +60,19 @@ pub struct CmaesOptions {
     /// Full mode only: generations between two eigendecompositions (≥ 1).
     /// Default: `None`, meaning the tutorial's `max(1, ⌊1 / (10 n (c1 + c_mu))⌋)`.
     pub eigen_gap: Option<u64>,
+    /// Initial standard deviation of each coordinate relative to σ0 (pycma's
+    /// `CMA_stds`): the run starts with C = diag(s²) instead of I, so
+    /// coordinate i is first sampled with standard deviation σ0·s_i. Length
+    /// `dim`, every value finite and > 0. Default: `None` (C = I).
+    #[serde(default)]
+    pub initial_stds: Option<Vec<f64>>,
+    /// Mirrored sampling with pairwise selection (Auger, Brockhoff & Hansen 2011):
+    /// candidates come in pairs m ± σ y, and only the better of each pair can be
+    /// selected (μ = λ/2, so exactly the pair winners are recombined, best first).
+    /// Under common random numbers the two members of a pair see the same noise, so
+    /// their comparison is a low-noise directional test. Needs an even λ. Default: false.
+    #[serde(default)]
+    pub mirrored: bool,
 }
 
 impl CmaesOptions {
@@ -78,6 +91,8 @@ impl CmaesOptions {
             tol_x: 1e-11,
             max_condition: 1e14,
             eigen_gap: None,
+            initial_stds: None,
+            mirrored: false,
         }
     }
 
@@ -117,6 +132,17 @@ impl CmaesOptions {
         }
         if self.eigen_gap == Some(0) {
             return bad("eigen_gap", "must be at least 1");
+        }
+        if self.mirrored && self.lambda() % 2 == 1 {
+            return bad("population", "must be even with mirrored sampling");
+        }
+        if let Some(s) = &self.initial_stds {
+            if s.len() != self.dim {
+                return bad("initial_stds", "must have one value per dimension");
+            }
+            if s.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return bad("initial_stds", "every value must be finite and > 0");
+            }
         }
         if self.mode == Mode::Full && self.dim.checked_mul(self.dim).is_none() {
             return bad("dim", "too large for a full covariance matrix");

@@ -23,6 +23,14 @@ impl SepCovariance {
         }
     }
 
+    /// C = diag(s²) for standard deviations `s`.
+    pub(crate) fn diagonal(s: &[f64]) -> Self {
+        Self {
+            c: s.iter().map(|v| v * v).collect(),
+            d: s.to_vec(),
+        }
+    }
+
     /// Dimension n.
     pub(crate) fn dim(&self) -> usize {
         self.c.len()

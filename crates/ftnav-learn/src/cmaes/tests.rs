@@ -146,11 +146,16 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 fn assert_resume_is_bit_exact(mode: Mode, k: usize) {
+    assert_resume_is_bit_exact_with(mode, k, None);
+}
+
+fn assert_resume_is_bit_exact_with(mode: Mode, k: usize, initial_stds: Option<Vec<f64>>) {
     let opts = CmaesOptions {
         mode,
         seed: 11,
         population: Some(16),
         eigen_gap: Some(3),
+        initial_stds,
         ..CmaesOptions::new(12)
     };
     let mut straight = Cmaes::new(opts.clone(), &[0.0; 12]).unwrap();
@@ -186,6 +191,137 @@ fn separable_resume_is_bit_exact() {
 fn full_resume_is_bit_exact() {
     // k = 40 is not a multiple of the eigen gap 3: resume falls mid-cycle.
     assert_resume_is_bit_exact(Mode::Full, 40);
+}
+
+#[test]
+fn resume_with_initial_stds_is_bit_exact() {
+    let stds: Vec<f64> = (1..=12).map(|i| 0.25 * i as f64).collect();
+    assert_resume_is_bit_exact_with(Mode::Separable, 25, Some(stds.clone()));
+    assert_resume_is_bit_exact_with(Mode::Full, 25, Some(stds));
+}
+
+#[test]
+fn initial_stds_spread_the_first_population_per_coordinate() {
+    let stds = [0.5, 1.0, 20.0];
+    let lambda = 4000;
+    let mut firsts = Vec::new();
+    for mode in [Mode::Separable, Mode::Full] {
+        let opts = CmaesOptions {
+            mode,
+            seed: 5,
+            sigma0: 0.1,
+            population: Some(lambda),
+            initial_stds: Some(stds.to_vec()),
+            ..CmaesOptions::new(3)
+        };
+        let mut es = Cmaes::new(opts, &[1.0, 2.0, 3.0]).unwrap();
+        let pop = es.ask().to_vec();
+        for (i, (&s, m)) in stds.iter().zip([1.0, 2.0, 3.0]).enumerate() {
+            let var = pop.chunks_exact(3).map(|x| (x[i] - m).powi(2)).sum::<f64>() / lambda as f64;
+            let ratio = var.sqrt() / (0.1 * s);
+            // The standard error of a standard deviation from 4000 draws is about 1.1 %.
+            assert!((ratio - 1.0).abs() < 0.05, "coordinate {i}: ratio {ratio}");
+        }
+        firsts.push(pop);
+    }
+    // C = diag(s²) has B = I, so both modes draw the same first population.
+    assert_eq!(bits(&firsts[0]), bits(&firsts[1]));
+}
+
+#[test]
+fn initial_stds_are_validated() {
+    for bad in [
+        vec![1.0, 1.0],
+        vec![1.0, 0.0, 1.0],
+        vec![1.0, f64::NAN, 1.0],
+    ] {
+        let opts = CmaesOptions {
+            initial_stds: Some(bad),
+            ..CmaesOptions::new(3)
+        };
+        match Cmaes::new(opts, &[0.0; 3]) {
+            Err(CmaesError::InvalidOption { field, .. }) => assert_eq!(field, "initial_stds"),
+            other => panic!("expected an invalid initial_stds, got {other:?}"),
+        }
+    }
+}
+
+fn mirrored(mode: Mode, lambda: usize) -> Cmaes {
+    let opts = CmaesOptions {
+        mode,
+        seed: 3,
+        sigma0: 0.5,
+        population: Some(lambda),
+        mirrored: true,
+        ..CmaesOptions::new(6)
+    };
+    Cmaes::new(opts, &[1.0; 6]).unwrap()
+}
+
+#[test]
+fn mirrored_candidates_come_in_opposite_pairs() {
+    for mode in [Mode::Separable, Mode::Full] {
+        let mut es = mirrored(mode, 8);
+        drive(&mut es, 5);
+        let m = es.mean().to_vec();
+        let pop = es.ask().to_vec();
+        for pair in pop.chunks_exact(12) {
+            for i in 0..6 {
+                let (a, b) = (pair[i] - m[i], pair[6 + i] - m[i]);
+                assert!((a + b).abs() <= 1e-12 * a.abs().max(1.0), "{a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn pairwise_selection_ranks_every_pair_winner_first() {
+    let mut es = mirrored(Mode::Separable, 8);
+    es.ask();
+    // Pair 0 holds the two best values; pair 3 the two worst.
+    let fitness = [1.0, 2.0, 6.0, 5.0, 4.0, 3.0, 8.0, 7.0];
+    es.tell(&fitness).unwrap();
+    // Winners 0, 5, 3, 7 in fitness order, then the losers 1, 4, 2, 6.
+    assert_eq!(es.work.order, vec![0, 5, 3, 7, 1, 4, 2, 6]);
+    assert_eq!(es.best().unwrap().1, 1.0);
+}
+
+#[test]
+fn mirrored_sampling_converges_and_needs_an_even_population() {
+    for mode in [Mode::Separable, Mode::Full] {
+        let opts = CmaesOptions {
+            mode,
+            seed: 9,
+            sigma0: 0.5,
+            population: Some(10),
+            mirrored: true,
+            target_fitness: Some(1e-10),
+            max_evaluations: Some(20_000),
+            ..CmaesOptions::new(10)
+        };
+        let mut es = Cmaes::new(opts, &[1.0; 10]).unwrap();
+        let mut fitness = vec![0.0; 10];
+        while es.termination().is_none() {
+            for (f, x) in fitness.iter_mut().zip(es.ask().chunks_exact(10)) {
+                *f = sphere(x);
+            }
+            es.tell(&fitness).unwrap();
+        }
+        assert_eq!(
+            es.termination(),
+            Some(Termination::TargetFitness),
+            "{mode:?}"
+        );
+    }
+    let odd = CmaesOptions {
+        population: Some(7),
+        mirrored: true,
+        ..CmaesOptions::new(4)
+    };
+    match Cmaes::new(odd, &[0.0; 4]) {
+        Err(CmaesError::InvalidOption { field, .. }) => assert_eq!(field, "population"),
+        other => panic!("expected an invalid population, got {other:?}"),
+    }
 }
 
 #[test]

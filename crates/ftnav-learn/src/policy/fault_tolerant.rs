@@ -27,6 +27,12 @@ pub const STATE: usize = 16;
 pub const READINGS: usize = 3;
 /// Values per reading given to the fusion network.
 pub const READING_VALUES: usize = 13;
+/// Reference magnitude of each of the 13 values of a reading, in the order of
+/// [`FaultTolerantPolicy::reading_values`]: 1 for ξ, sin θ, cos θ and the wheel speeds, 0.1
+/// for a reading, 0.05 for a change of reading (as [`SIMPLE_INPUT_SCALES`](super::simple::SIMPLE_INPUT_SCALES)).
+pub const READING_SCALES: [f64; READING_VALUES] = [
+    1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05, 1.0, 1.0, 1.0, 1.0,
+];
 /// Layer widths of the fusion network.
 pub const FUSION_LAYERS: [usize; 3] = [READINGS * READING_VALUES, 32, STATE];
 /// Layer widths of the perception network.

@@ -1,7 +1,11 @@
 //! Policy files (`policy.json`): a learned policy's architecture, weights and provenance.
 
-use super::fault_tolerant::FaultTolerantPolicy;
-use super::simple::SimplePolicy;
+use super::fault_tolerant::{
+    FaultTolerantPolicy, FUSION_LAYERS, MOVEMENT_LAYERS, PERCEPTION_LAYERS, READINGS,
+    READING_SCALES, STATE,
+};
+use super::mlp::MlpShape;
+use super::simple::{SimplePolicy, SIMPLE_INPUT_SCALES, SIMPLE_LAYERS};
 use super::Policy;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -28,6 +32,24 @@ impl Architecture {
         match self {
             Architecture::Simple => SimplePolicy::parameter_count(),
             Architecture::FaultTolerant => FaultTolerantPolicy::parameter_count(),
+        }
+    }
+
+    /// The networks of the architecture, in the order of their parameters, each with the
+    /// reference magnitudes of its inputs.
+    pub fn networks(self) -> Vec<(MlpShape, Vec<f64>)> {
+        match self {
+            Architecture::Simple => {
+                vec![(MlpShape::new(&SIMPLE_LAYERS), SIMPLE_INPUT_SCALES.to_vec())]
+            }
+            Architecture::FaultTolerant => vec![
+                (
+                    MlpShape::new(&FUSION_LAYERS),
+                    READING_SCALES.repeat(READINGS),
+                ),
+                (MlpShape::new(&PERCEPTION_LAYERS), vec![1.0; STATE]),
+                (MlpShape::new(&MOVEMENT_LAYERS), vec![1.0; STATE]),
+            ],
         }
     }
 

@@ -29,6 +29,30 @@ impl MlpShape {
         self.layers.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
     }
 
+    /// Relative initial search scale of every parameter, in the flat layout: a weight of a
+    /// layer with fan-in k gets `gain / √k`, divided for the first layer by the reference
+    /// magnitude `input_scales[j]` of the input j it multiplies; a bias gets 1.
+    ///
+    /// With these scales a random perturbation changes every layer's pre-activations by
+    /// about `gain` × the step size, whatever the layer's width and the inputs' units.
+    pub fn search_scales(&self, gain: f64, input_scales: &[f64]) -> Vec<f64> {
+        assert_eq!(input_scales.len(), self.inputs(), "one scale per input");
+        let mut out = Vec::with_capacity(self.parameter_count());
+        for (l, w) in self.layers.windows(2).enumerate() {
+            let (n_in, n_out) = (w[0], w[1]);
+            let base = gain / (n_in as f64).sqrt();
+            for _ in 0..n_out {
+                if l == 0 {
+                    out.extend(input_scales.iter().map(|s| base / s));
+                } else {
+                    out.extend(std::iter::repeat_n(base, n_in));
+                }
+            }
+            out.extend(std::iter::repeat_n(1.0, n_out));
+        }
+        out
+    }
+
     /// Input width.
     pub fn inputs(&self) -> usize {
         self.layers[0]
@@ -100,6 +124,23 @@ mod tests {
         let mut s = MlpScratch::default();
         let out = forward(&shape, &params, &x, &mut s);
         assert!((out[0] - want).abs() < 1e-15);
+    }
+
+    #[test]
+    fn search_scales_follow_fan_in_and_input_magnitude() {
+        // 2 → 3 → 1: six first-layer weights (fan-in 2), three biases, three weights
+        // (fan-in 3), one bias.
+        let shape = MlpShape::new(&[2, 3, 1]);
+        let s = shape.search_scales(2.0, &[0.5, 1.0]);
+        assert_eq!(s.len(), shape.parameter_count());
+        let first = 2.0 / 2f64.sqrt();
+        for row in 0..3 {
+            assert_eq!(s[2 * row], first / 0.5);
+            assert_eq!(s[2 * row + 1], first);
+        }
+        assert_eq!(&s[6..9], &[1.0; 3]);
+        assert_eq!(&s[9..12], &[2.0 / 3f64.sqrt(); 3]);
+        assert_eq!(s[12], 1.0);
     }
 
     #[test]

@@ -30,6 +30,13 @@ pub fn encoder_inputs(obs: &Observation) -> [f64; 2] {
     obs.encoders.map(|e| f64::from(e) / MAX_COMMAND)
 }
 
+/// Reference magnitude of each network input, in the order of [`SimplePolicy::input`]:
+/// 0.1 for a reading (0.4 m, the scale of the clearances that matter in a corridor), 0.05
+/// for a change of reading (0.2 m, about one step at full speed), 1 for a wheel speed.
+/// Training uses them to scale the first layer's initial search (see
+/// [`SearchScaling`](crate::train::SearchScaling)); the network itself sees the raw inputs.
+pub const SIMPLE_INPUT_SCALES: [f64; 8] = [0.1, 0.1, 0.1, 0.05, 0.05, 0.05, 1.0, 1.0];
+
 /// The simple end-to-end policy.
 #[derive(Clone, Debug)]
 pub struct SimplePolicy {
