@@ -220,8 +220,8 @@ pub struct TrainArgs {
 /// Options of `ftnav reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// A small run (short training, fewer episodes and mazes) that finishes in under a
-    /// minute: for trying the pipeline, not for conclusions.
+    /// A small run (short training with a smaller validation, fewer episodes and mazes) that
+    /// finishes in under a minute: for trying the pipeline, not for conclusions.
     #[arg(long)]
     pub quick: bool,
     /// Use the shipped trained policies instead of training.

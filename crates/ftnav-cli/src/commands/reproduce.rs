@@ -110,11 +110,19 @@ fn train_policy(
 ) -> CliResult<(PolicyFile, TrainingRun)> {
     std::fs::create_dir_all(dir)
         .map_err(|e| input(format!("--out: cannot create {}: {e}", dir.display())))?;
+    let paper = TrainConfig::paper(arch);
     let cfg = TrainConfig {
         generations: s.generations,
         fine_tune_generations: s.fine_tune_generations,
         seed: s.seed,
-        ..TrainConfig::paper(arch)
+        // A quick run validates a smaller hall of fame on fewer episodes.
+        hall_of_fame: if s.quick { 16 } else { paper.hall_of_fame },
+        validation_episodes: if s.quick {
+            100
+        } else {
+            paper.validation_episodes
+        },
+        ..paper
     };
     let trainer = resume_or_start(dir, || {
         Trainer::new(cfg.clone(), SimConfig::default()).map_err(|e| input(e.to_string()))
