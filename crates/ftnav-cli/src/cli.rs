@@ -150,8 +150,8 @@ pub enum OptimizerArg {
 pub enum SearchScalingArg {
     /// Every weight and bias starts with standard deviation σ (C = I).
     Uniform,
-    /// Weights start with σ · 3 / √fan-in, first-layer weights divided by their input's
-    /// typical magnitude; biases with σ.
+    /// Weights start with σ · gain / √fan-in (see --search-gain), first-layer weights
+    /// divided by their input's typical magnitude; biases with σ.
     FanIn,
 }
 
@@ -182,6 +182,9 @@ pub struct TrainArgs {
     /// Spread of the initial search over the parameters (see docs/DECISIONS.md).
     #[arg(long, value_enum, default_value_t = SearchScalingArg::FanIn)]
     pub search_scaling: SearchScalingArg,
+    /// Gain of the fan-in scaling: a weight with fan-in k starts with σ · gain / √k.
+    #[arg(long, default_value_t = 2.0, value_name = "G")]
+    pub search_gain: f64,
     /// Draw the 16 candidates of a generation independently instead of in mirrored pairs
     /// m ± σy with pairwise selection (the default).
     #[arg(long)]
@@ -210,7 +213,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Continue the run checkpointed in DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults", "search_scaling", "independent_sampling"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]

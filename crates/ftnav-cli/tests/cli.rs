@@ -466,3 +466,52 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         );
     }
 }
+
+#[test]
+fn training_options_of_the_optimiser_reach_the_policy_file() {
+    let train = |name: &str, extra: &[&str]| -> serde_json::Value {
+        let dir = tmp(name);
+        let mut args = vec![
+            "train",
+            "--policy",
+            "simple",
+            "--generations",
+            "1",
+            "--fine-tune",
+            "0",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = ftnav(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(dir.join("policy.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["config"]["train"].clone()
+    };
+    let defaults = train("opt-defaults", &[]);
+    assert_eq!(defaults["search_scaling"]["kind"], "fan-in");
+    assert_eq!(defaults["search_scaling"]["gain"], 2.0);
+    assert_eq!(defaults["mirrored_sampling"], true);
+    let gain = train("opt-gain", &["--search-gain", "3.5"]);
+    assert_eq!(gain["search_scaling"]["gain"], 3.5);
+    let plain = train(
+        "opt-plain",
+        &["--search-scaling", "uniform", "--independent-sampling"],
+    );
+    assert_eq!(plain["search_scaling"]["kind"], "uniform");
+    assert_eq!(plain["mirrored_sampling"], false);
+    // A gain that is not positive is refused, naming the setting.
+    let o = ftnav(&[
+        "train",
+        "--policy",
+        "simple",
+        "--search-gain=0",
+        "--quiet",
+        "--out",
+        tmp("opt-bad").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("search_scaling.gain"), "{}", stderr(&o));
+}

@@ -116,7 +116,9 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     };
     cfg.search_scaling = match args.search_scaling {
         SearchScalingArg::Uniform => SearchScaling::Uniform,
-        SearchScalingArg::FanIn => SearchScaling::default(),
+        SearchScalingArg::FanIn => SearchScaling::FanIn {
+            gain: args.search_gain,
+        },
     };
     cfg.mirrored_sampling = !args.independent_sampling;
     if let Some(list) = &args.faults {
