@@ -734,18 +734,21 @@ mod tests {
     }
 
     #[test]
-    fn the_scaling_changes_the_run_and_old_checkpoints_mean_uniform() {
+    fn the_optimiser_options_change_the_run_and_old_checkpoints_keep_theirs() {
         let base = tiny(Architecture::Simple);
         let uniform = TrainConfig {
             search_scaling: SearchScaling::Uniform,
+            mirrored_sampling: false,
             ..base.clone()
         };
         let a = run_to_end(Trainer::new(base, SimConfig::default()).unwrap());
         let b = run_to_end(Trainer::new(uniform.clone(), SimConfig::default()).unwrap());
         assert_ne!(a.chosen(), b.chosen());
-        // A configuration written before the field existed reads as uniform.
+        // A configuration written before the fields existed reads as uniform scaling and
+        // independent sampling.
         let mut json = serde_json::to_value(&uniform).unwrap();
         json.as_object_mut().unwrap().remove("search_scaling");
+        json.as_object_mut().unwrap().remove("mirrored_sampling");
         let back: TrainConfig = serde_json::from_value(json).unwrap();
         assert_eq!(back, uniform);
     }
