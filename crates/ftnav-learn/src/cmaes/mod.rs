@@ -319,23 +319,24 @@ impl Cmaes {
     /// Sorts candidates, counts evaluations, updates the best so far.
     fn rank(&mut self, fitness: &[f64]) {
         let order = &mut self.work.order;
-        order.sort_unstable_by(|&a, &b| fitness[a].total_cmp(&fitness[b]).then(a.cmp(&b)));
-        if self.core.options.mirrored {
-            // Pairwise selection: the better of each mirrored pair (ties: the first)
-            // ahead of every loser, each group in fitness order. The overall best stays
-            // first and the overall worst last.
-            let loses = |k: usize| {
-                let mate = k ^ 1;
-                fitness[mate]
+        // Ascending fitness, ties by index. With mirrored sampling, pairwise selection puts
+        // the better of each pair (ties: the first) ahead of every loser, each group in
+        // that order, so the overall best stays first and the overall worst last.
+        let mirrored = self.core.options.mirrored;
+        let loses = |k: usize| {
+            let mate = k ^ 1;
+            mirrored
+                && fitness[mate]
                     .total_cmp(&fitness[k])
                     .then(mate.cmp(&k))
                     .is_lt()
-            };
-            let (mut winners, losers): (Vec<usize>, Vec<usize>) =
-                order.iter().partition(|&&k| !loses(k));
-            winners.extend(losers);
-            order.copy_from_slice(&winners);
-        }
+        };
+        order.sort_unstable_by(|&a, &b| {
+            loses(a)
+                .cmp(&loses(b))
+                .then(fitness[a].total_cmp(&fitness[b]))
+                .then(a.cmp(&b))
+        });
         self.core.evaluations += fitness.len() as u64;
         let top = order[0];
         let f = fitness[top];

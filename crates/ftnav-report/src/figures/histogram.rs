@@ -5,8 +5,8 @@
 //! last bin is closed on the right, so episodes that survived every step fall in it.
 
 use super::{
-    check_non_empty, render, series_colour, tick, DrawResult, Figure, FigureError, Plot, FONT,
-    LABEL_PX, TICK_PX, TITLE_PX,
+    check_non_empty, draw_legend, render, series_colour, tick, DrawResult, Figure, FigureError,
+    Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
@@ -162,13 +162,7 @@ impl Plot for HistogramPlot {
             }))?;
         }
         if self.labels.len() > 1 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT, TICK_PX + 1))
-                .draw()?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, TICK_PX + 1)?;
         }
         Ok(())
     }

@@ -142,6 +142,25 @@ where
     Ok(())
 }
 
+/// The framed, translucent series legend of the bar and line figures.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, font_px))
+        .draw()?;
+    Ok(())
+}
+
 /// A validated picture that can be drawn onto any plotters backend.
 pub(crate) trait Plot {
     /// Canvas size in pixels (width, height).

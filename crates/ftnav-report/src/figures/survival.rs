@@ -6,8 +6,8 @@
 
 use super::png::text_width;
 use super::{
-    check_non_empty, render, series_colour, DrawResult, Figure, FigureError, Plot, FONT, LABEL_PX,
-    TICK_PX, TITLE_PX,
+    check_non_empty, draw_legend, render, series_colour, DrawResult, Figure, FigureError, Plot,
+    FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
@@ -181,13 +181,7 @@ impl Plot for SurvivalPlot {
             );
             chart.draw_series(std::iter::once(Text::new(text, (hi + 15, c), note.clone())))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, TICK_PX))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
         Ok(())
     }
 }

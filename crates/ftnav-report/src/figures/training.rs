@@ -6,8 +6,8 @@
 //! out.
 
 use super::{
-    check_non_empty, render, series_colour, tick, DrawResult, Figure, FigureError, Plot, FONT,
-    LABEL_PX, TICK_PX, TITLE_PX,
+    check_non_empty, draw_legend, render, series_colour, tick, DrawResult, Figure, FigureError,
+    Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };
 use ftnav_learn::train::{GenerationRecord, Phase};
 use plotters::coord::Shift;
@@ -178,13 +178,7 @@ where
         ))?
         .label("population mean")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], mean.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, TICK_PX))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
     Ok(())
 }
 
