@@ -91,8 +91,9 @@ pub const DEFAULT_EVAL_SEED: u64 = 1;
 /// Options of `ftnav eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Policies to evaluate, comma-separated: braitenberg, simple, fault-tolerant (the
-    /// shipped trained policies), or the path of a policy.json written by `ftnav train`.
+    /// Policies to evaluate, comma-separated: braitenberg (the paper's baseline), reactive
+    /// (a hand-written two-rule controller), simple, fault-tolerant (the shipped trained
+    /// policies), or the path of a policy.json written by `ftnav train`.
     #[arg(long, default_value = "braitenberg", value_name = "LIST")]
     pub policy: String,
     /// Fault scenarios, comma-separated, or `all` for the paper's seven masks (none, front,

@@ -159,7 +159,7 @@ fn unknown_policy_lists_the_valid_ones() {
     assert_bad_input(
         &["eval", "--policy", "braitenburg", "--out", o],
         &out,
-        "braitenberg",
+        "braitenberg, reactive, simple, fault-tolerant",
     );
 }
 
@@ -365,7 +365,7 @@ fn the_shipped_policies_evaluate() {
     let o = ftnav(&[
         "eval",
         "--policy",
-        "simple,fault-tolerant",
+        "simple,fault-tolerant,reactive",
         "--faults",
         "none,front",
         "--episodes",
@@ -384,7 +384,14 @@ fn the_shipped_policies_evaluate() {
         .collect();
     assert_eq!(
         names,
-        ["simple", "simple", "fault-tolerant", "fault-tolerant"]
+        [
+            "simple",
+            "simple",
+            "fault-tolerant",
+            "fault-tolerant",
+            "reactive",
+            "reactive"
+        ]
     );
 }
 
@@ -442,12 +449,14 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         let pct = format!("{:.0}%", 100.0 * e["survival_rate"].as_f64().unwrap());
         assert!(html.contains(&pct));
     }
-    // 7 masks × 3 policies: a histogram, a box plot and a coverage map each, SVG and PNG.
+    // 7 masks × 4 policies: a histogram, a box plot and a coverage map each, SVG and PNG.
     let figures = dir.join("figures");
     for stem in [
         "hist_simple_front",
         "box_fault-tolerant_sides",
         "cov_braitenberg_none",
+        "hist_reactive_none",
+        "cmp_reactive_distance",
         "training",
         "survival",
         "robustness",

@@ -407,6 +407,11 @@ pub fn write_report(
             "cmp_none",
             [("simple", "none"), ("braitenberg", "none")],
         ),
+        (
+            "Learned vs the reactive controller, no faults",
+            "cmp_reactive",
+            [("simple", "none"), ("reactive", "none")],
+        ),
     ] {
         let sub = s.subsection(title);
         let rs: Vec<&ScenarioResult> = pairs.iter().filter_map(|(p, f)| find(test, p, f)).collect();

@@ -4,11 +4,12 @@
 use crate::error::{input, CliResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::PolicyFile;
+use ftnav_learn::policy::reactive::Reactive;
 use ftnav_learn::policy::Policy;
 use std::path::Path;
 
 /// The built-in policy names.
-pub const POLICY_NAMES: [&str; 3] = ["braitenberg", "simple", "fault-tolerant"];
+pub const POLICY_NAMES: [&str; 4] = ["braitenberg", "reactive", "simple", "fault-tolerant"];
 
 /// The shipped simple policy (`policies/simple.json`), embedded at build time.
 const SHIPPED_SIMPLE: &str = include_str!("../../../../policies/simple.json");
@@ -34,6 +35,9 @@ pub fn resolve_policies(list: &str) -> CliResult<Vec<Box<dyn Policy>>> {
 pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
     if name == "braitenberg" {
         return Ok(Box::new(Braitenberg::default()));
+    }
+    if name == "reactive" {
+        return Ok(Box::new(Reactive::default()));
     }
     if let Some(file) = shipped(name) {
         return Ok(file.policy());

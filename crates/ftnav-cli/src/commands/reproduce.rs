@@ -10,6 +10,7 @@ use crate::output::write_json;
 use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
+use ftnav_learn::policy::reactive::Reactive;
 use ftnav_learn::policy::Policy;
 use ftnav_learn::train::{GenerationRecord, TrainConfig, Trainer};
 use ftnav_report::claims::{claims, compare_metric, compare_survival, ClaimInputs, Comparison};
@@ -201,10 +202,13 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         training.push(run);
         files.push(file);
     }
+    // The hand-written reactive controller comes last, so the learned policies keep
+    // their places.
     let policies: Vec<Box<dyn Policy>> = vec![
         Box::new(Braitenberg::default()),
         files[0].policy(),
         files[1].policy(),
+        Box::new(Reactive::default()),
     ];
 
     // 2. The paper's protocol: every policy in the seven masks, test and held-out mazes.
@@ -307,6 +311,11 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
             "simple vs Braitenberg, no faults",
             ("simple", "none"),
             ("braitenberg", "none"),
+        ),
+        (
+            "simple vs reactive, no faults",
+            ("simple", "none"),
+            ("reactive", "none"),
         ),
         (
             "fault-tolerant vs simple, no faults",

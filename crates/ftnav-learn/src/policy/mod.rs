@@ -9,6 +9,7 @@ pub mod braitenberg;
 pub mod fault_tolerant;
 pub mod file;
 pub mod mlp;
+pub mod reactive;
 pub mod simple;
 
 use ftnav_sim::env::{Env, Observation, Step};
