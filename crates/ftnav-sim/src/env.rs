@@ -92,6 +92,10 @@ pub struct RewardConfig {
     pub map_cols: usize,
     /// Rows of the coverage map used in figures. Default 40.
     pub map_rows: usize,
+    /// Beyond the paper: what a collision costs. The step (policy step or perception
+    /// move) that ends in a collision earns −collision_penalty. Default 0, SPEC §5: a
+    /// collision costs only the rewards it forfeits.
+    pub collision_penalty: f64,
 }
 
 impl Default for RewardConfig {
@@ -103,6 +107,7 @@ impl Default for RewardConfig {
             grid_rows: 4,
             map_cols: 80,
             map_rows: 40,
+            collision_penalty: 0.0,
         }
     }
 }
@@ -115,7 +120,8 @@ impl RewardConfig {
         check_int("grid_cols", self.grid_cols as i64, 1, 10_000)?;
         check_int("grid_rows", self.grid_rows as i64, 1, 10_000)?;
         check_int("map_cols", self.map_cols as i64, 1, 10_000)?;
-        check_int("map_rows", self.map_rows as i64, 1, 10_000)
+        check_int("map_rows", self.map_rows as i64, 1, 10_000)?;
+        check_range("collision_penalty", self.collision_penalty, 0.0, 1e6)
     }
 
     /// rf of SPEC §5: 1 iff vl·vr > 0, vr > 0, |vr − vl| < v_err, vl > v_min and vr > v_min.
@@ -260,7 +266,8 @@ pub struct Info {
 pub struct Step {
     /// Observation after the move.
     pub observation: Observation,
-    /// Reward of the step (0 for perception moves and colliding steps).
+    /// Reward of the step: 0 for perception moves, and for a move that ends in a
+    /// collision −`collision_penalty` (0 by default).
     pub reward: f64,
     /// The episode ended in a collision.
     pub terminated: bool,
@@ -556,6 +563,9 @@ impl Env {
                 reward =
                     self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells());
             }
+        }
+        if moved.collided {
+            reward = -self.cfg.reward.collision_penalty;
         }
         let (observation, info) = self.observe(moved.encoders, moved.collided, false);
         let truncated = policy_step && !moved.collided && self.step >= self.cfg.episode.max_steps;

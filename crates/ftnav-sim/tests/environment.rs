@@ -117,6 +117,35 @@ fn collision_terminates_and_earns_nothing() {
 }
 
 #[test]
+fn a_collision_penalty_is_charged_once_by_the_colliding_move() {
+    let mut cfg = quiet_config();
+    cfg.reward.collision_penalty = 25.0;
+    let mut env = Env::new(cfg).unwrap();
+    env.set_world(open_box());
+    // As above: the first full-speed step hits the right wall.
+    start(&mut env, Pose::new(3.8, 2.0, 0.0), FaultSpec::healthy());
+    let s = env.step(WheelCommand::new(50, 50));
+    assert!(s.terminated);
+    assert_eq!(s.reward, -25.0);
+    // A safe step is scored as without the penalty, and a collision during perception
+    // costs the penalty too.
+    start(&mut env, Pose::new(3.5, 2.0, 0.0), FaultSpec::healthy());
+    assert_eq!(env.step(WheelCommand::new(20, 20)).reward, 1.0);
+    let mut p = env.perceive(WheelCommand::new(50, 50), 1.0);
+    while !p.done() {
+        assert_eq!(p.reward, 0.0);
+        p = env.perceive(WheelCommand::new(50, 50), 1.0);
+    }
+    assert!(p.terminated);
+    assert_eq!(p.reward, -25.0);
+    // A negative penalty is a configuration error naming the field.
+    let mut bad = SimConfig::default();
+    bad.reward.collision_penalty = -1.0;
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("reward.collision_penalty"), "{err}");
+}
+
+#[test]
 fn episode_is_truncated_after_max_steps_and_perception_does_not_count() {
     let mut cfg = quiet_config();
     cfg.episode.max_steps = 3;
