@@ -261,7 +261,9 @@ pub fn write_report(
     report.paragraph(format!(
         "ftnav {} reproduces Aznar, Pujol & Rizo (Neurocomputing 345, 2019): a Braitenberg \
          baseline, a simple end-to-end policy and a modular fault-tolerant policy for a \
-         differential-drive robot with three ultrasonic sensors, evaluated under sensor faults. \
+         differential-drive robot with three ultrasonic sensors, evaluated under sensor faults, \
+         beside a hand-written reactive controller on the simple policy's inputs (full speed \
+         ahead, pivot toward the more open side when the front reading is below 0.4 m). \
          {} episodes per (policy, fault) in the test maze (seed {}) and in {} held-out mazes; \
          {} threads; {:.0} s in all.{}",
         data.ftnav_version,
