@@ -57,13 +57,13 @@ pub enum SearchScaling {
     /// reference magnitude of its input (so a reading in [0, 1] whose useful differences are
     /// a few hundredths still moves the first layer), and a bias starts with σ.
     FanIn {
-        /// Gain of the weights (3 by default).
+        /// Gain of the weights (2 by default).
         gain: f64,
     },
 }
 
 impl Default for SearchScaling {
-    /// `FanIn { gain: 3 }`.
+    /// `FanIn { gain: 2 }`.
     fn default() -> Self {
         SearchScaling::FanIn { gain: 2.0 }
     }
@@ -112,7 +112,7 @@ pub struct TrainConfig {
     /// Covariance model: separable (default for networks) or full (the paper's).
     pub optimizer: Mode,
     /// Spread of the initial search over the parameters. Default: fan-in scaling with
-    /// gain 3.
+    /// gain 2.
     #[serde(default = "legacy_scaling")]
     pub search_scaling: SearchScaling,
     /// Candidates in mirrored pairs m ± σy with pairwise selection (needs an even

@@ -11,6 +11,7 @@ use crate::figures::{Figure, FigureError};
 use crate::html::{Cell, CellClass, HtmlError, HtmlReport, Table};
 use crate::results::ResultEntry;
 use ftnav_learn::eval::{EvalWorld, ScenarioResult};
+use ftnav_learn::policy::reactive::ReactiveParams;
 use ftnav_learn::train::GenerationRecord;
 use ftnav_sim::env::SimConfig;
 use serde::{Deserialize, Serialize};
@@ -263,10 +264,11 @@ pub fn write_report(
          baseline, a simple end-to-end policy and a modular fault-tolerant policy for a \
          differential-drive robot with three ultrasonic sensors, evaluated under sensor faults, \
          beside a hand-written reactive controller on the simple policy's inputs (full speed \
-         ahead, pivot toward the more open side when the front reading is below 0.4 m). \
+         ahead, pivot toward the more open side when the front reading is below {} m). \
          {} episodes per (policy, fault) in the test maze (seed {}) and in {} held-out mazes; \
          {} threads; {:.0} s in all.{}",
         data.ftnav_version,
+        ReactiveParams::default().turn_distance,
         data.settings.episodes,
         data.settings.test_maze_seed,
         data.settings.held_out_mazes,

@@ -555,18 +555,17 @@ impl Env {
         }
         let cmd = cmd.clamped(self.cfg.robot.max_command);
         let moved = self.advance(cmd, seconds);
-        let mut reward = 0.0;
         if policy_step {
             self.step += 1;
-            if !moved.collided {
-                self.survived += 1;
-                reward =
-                    self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells());
-            }
         }
-        if moved.collided {
-            reward = -self.cfg.reward.collision_penalty;
-        }
+        let reward = if moved.collided {
+            -self.cfg.reward.collision_penalty
+        } else if policy_step {
+            self.survived += 1;
+            self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells())
+        } else {
+            0.0
+        };
         let (observation, info) = self.observe(moved.encoders, moved.collided, false);
         let truncated = policy_step && !moved.collided && self.step >= self.cfg.episode.max_steps;
         self.done = moved.collided || truncated;

@@ -446,8 +446,9 @@ impl SensorConfig {
 ///
 /// The defaults describe a cheap ultrasonic ranger seeing smooth walls: readings are mostly
 /// good to a few centimetres, with 3 % outliers (raise them to study robustness: the
-/// `ftnav reproduce` report sweeps the outlier rate); the usual failure is a missed echo (specular reflection off
-/// a wall met at a grazing angle), which reads as maximum range; rarer are early echoes
+/// `ftnav reproduce` report sweeps the outlier rate); the usual failure is a missed echo
+/// (specular reflection off a wall met at a grazing angle), which reads as maximum range;
+/// rarer are early echoes
 /// (cross-talk, clutter the map does not hold), concentrated near the sensor, and
 /// spurious readings anywhere.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

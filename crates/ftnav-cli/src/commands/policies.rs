@@ -33,11 +33,10 @@ pub fn resolve_policies(list: &str) -> CliResult<Vec<Box<dyn Policy>>> {
 
 /// One policy by name or policy-file path.
 pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
-    if name == "braitenberg" {
-        return Ok(Box::new(Braitenberg::default()));
-    }
-    if name == "reactive" {
-        return Ok(Box::new(Reactive::default()));
+    match name {
+        "braitenberg" => return Ok(Box::new(Braitenberg::default())),
+        "reactive" => return Ok(Box::new(Reactive::default())),
+        _ => {}
     }
     if let Some(file) = shipped(name) {
         return Ok(file.policy());

@@ -202,8 +202,6 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         training.push(run);
         files.push(file);
     }
-    // The hand-written reactive controller comes last, so the learned policies keep
-    // their places.
     let policies: Vec<Box<dyn Policy>> = vec![
         Box::new(Braitenberg::default()),
         files[0].policy(),
@@ -224,7 +222,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         pool.install(|| run_protocol(&policies, &masks, &sim, &protocol, &worlds, args.quiet))?;
 
     // 3. Transfer to the real arena, in simulation: fault-tolerant, front dead, 90 s.
-    let ft_policy = &policies[2..3];
+    let ft_policy = [files[1].policy()];
     let front = scenarios(&["front"]);
     let transfer_protocol = EvalProtocol {
         episodes: s.transfer_episodes,
@@ -247,7 +245,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         }];
         let (r, _) = pool.install(|| {
             run_protocol(
-                ft_policy,
+                &ft_policy,
                 &front,
                 &arena_sim,
                 &transfer_protocol,
