@@ -163,21 +163,21 @@ where
         let label = Text::new("fine-tuning", (4, 4), style);
         chart.draw_series(std::iter::once(EmptyElement::at((a, p.y.1)) + label))?;
     }
-    let (best, mean) = (series_colour(0), series_colour(1));
-    chart
-        .draw_series(LineSeries::new(
-            p.best.iter().copied(),
-            best.stroke_width(2),
-        ))?
-        .label("best candidate")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], best.stroke_width(2)));
-    chart
-        .draw_series(LineSeries::new(
-            p.mean.iter().copied(),
-            mean.stroke_width(2),
-        ))?
-        .label("population mean")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], mean.stroke_width(2)));
+    for (i, (points, label)) in [(&p.best, "best candidate"), (&p.mean, "population mean")]
+        .into_iter()
+        .enumerate()
+    {
+        let colour = series_colour(i);
+        chart
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                colour.stroke_width(2),
+            ))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(2))
+            });
+    }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
     Ok(())
 }
