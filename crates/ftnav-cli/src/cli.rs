@@ -42,6 +42,13 @@ pub enum Command {
     /// experiments and the robustness study, and writes DIR/report.html, DIR/figures/,
     /// DIR/results.json and the claims table.
     Reproduce(ReproduceArgs),
+    /// Export a learned policy as C99 (and an Arduino sketch for the mBot).
+    ///
+    /// Writes DIR/ftnav_policy.h and DIR/ftnav_policy.c (target c), plus
+    /// DIR/ftnav_robot.ino (target arduino): dependency-free C that computes the same
+    /// commands as ftnav's policy, with the weights in program memory on AVR. Nothing is
+    /// written unless every file is generated.
+    Export(ExportArgs),
 }
 
 /// Options of `ftnav bench`.
@@ -243,4 +250,20 @@ pub struct ReproduceArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Options of `ftnav export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The learned policy: simple, fault-tolerant (the shipped ones) or a policy.json
+    /// written by `ftnav train`.
+    #[arg(long, value_name = "NAME|FILE.json")]
+    pub policy: String,
+    /// What to generate: c (ftnav_policy.h, ftnav_policy.c) or arduino (the same plus
+    /// ftnav_robot.ino for the mBot's mCore board).
+    #[arg(long, value_name = "c|arduino", default_value = "c")]
+    pub target: String,
+    /// Output folder (created if missing). For the Arduino IDE name it ftnav_robot.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }

@@ -29,3 +29,23 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
+
+/// Writes a set of files into `dir` so that none is left half-written: every file is first
+/// written (and synced) into a temporary folder inside `dir`, then renamed into place; if
+/// any write fails, the temporary folder is removed and `dir` is left as it was.
+pub fn write_files_atomic(dir: &Path, files: &[(&str, &[u8])]) -> anyhow::Result<()> {
+    let tmp = dir.join(format!(".ftnav-tmp.{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let staged = files
+        .iter()
+        .try_for_each(|(name, bytes)| write_atomic(&tmp.join(name), bytes));
+    let moved = staged.and_then(|()| {
+        files.iter().try_for_each(|(name, _)| {
+            std::fs::rename(tmp.join(name), dir.join(name))
+                .with_context(|| format!("cannot write {}", dir.join(name).display()))
+        })
+    });
+    let _ = std::fs::remove_dir_all(&tmp);
+    moved
+}

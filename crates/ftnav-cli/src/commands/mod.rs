@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod eval;
+pub mod export;
 pub mod policies;
 pub mod reproduce;
 pub mod train;
@@ -18,6 +19,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Eval(args) => eval::run(&args),
         Command::Train(args) => train::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 

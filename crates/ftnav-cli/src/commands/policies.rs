@@ -51,3 +51,24 @@ pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
         POLICY_NAMES.join(", ")
     )))
 }
+
+/// A learned policy's file by name (the shipped `simple`, `fault-tolerant`) or path, with
+/// the name shown in messages.
+pub fn resolve_policy_file(name: &str) -> CliResult<(PolicyFile, String)> {
+    if let Some(file) = shipped(name) {
+        return Ok((file, format!("policies/{name}.json")));
+    }
+    if matches!(name, "braitenberg" | "reactive") {
+        return Err(input(format!(
+            "--policy: `{name}` is not a learned policy; valid: simple, fault-tolerant, or a policy file (FILE.json)"
+        )));
+    }
+    if name.ends_with(".json") || Path::new(name).exists() {
+        let file =
+            PolicyFile::load(Path::new(name)).map_err(|e| input(format!("--policy: {e}")))?;
+        return Ok((file, name.to_string()));
+    }
+    Err(input(format!(
+        "--policy: unknown policy `{name}`; valid: simple, fault-tolerant, or a policy file (FILE.json)"
+    )))
+}

@@ -1,0 +1,352 @@
+//! AVR firmware around the generated C: a size probe (the policy alone, as a sketch would
+//! link it) and a test firmware that runs recorded observations from flash, prints every
+//! command over the UART and counts the CPU cycles of every call with Timer1.
+//!
+//! UART protocol (USART0, 8N1, 115200 baud with U2X at 16 MHz), one line per call:
+//! `R <call> <left> <right> <hold_ms> <kind> <margin as 8 hex digits of its IEEE bits>
+//! <cycles>`, then `S <peak stack bytes>` and `E` at the end. simavr echoes the UART on
+//! stderr (coloured, with each newline shown as `.`); [`parse_uart`] reads it back.
+
+use crate::compile::{run, STRICT};
+use crate::ffi::{CCommand, CObservation};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The clock of the mCore's ATmega328P, Hz.
+pub const F_CPU: u64 = 16_000_000;
+
+/// Compiler flags of every AVR build: the target, size optimisation, strict C99.
+pub fn avr_flags() -> Vec<&'static str> {
+    let mut f = vec!["-mmcu=atmega328p", "-Os", "-DF_CPU=16000000UL"];
+    f.extend(STRICT);
+    f
+}
+
+/// One call of the test firmware: the observation, and whether to reset before it.
+#[derive(Clone, Copy, Debug)]
+pub struct FirmwareCall {
+    /// Reset the policy before this call (the first call of an episode).
+    pub reset: bool,
+    /// The observation.
+    pub obs: CObservation,
+}
+
+fn lit(v: f32) -> String {
+    format!("{v:e}f")
+}
+
+/// The size probe: the policy, a static state and a loop that feeds it volatile inputs, so
+/// that nothing is optimised away. Its flash and static RAM are what the policy costs a
+/// sketch (with the float and libm routines it pulls in).
+pub const SIZE_PROBE: &str = r#"#include "ftnav_policy.h"
+
+static ftnav_state state;
+
+int main(void)
+{
+    volatile float in = 1.0f;
+    volatile int16_t sink;
+    ftnav_observation obs;
+    ftnav_command cmd;
+    ftnav_reset(&state);
+    for (;;) {
+        uint8_t i;
+        for (i = 0; i < 3; ++i) {
+            obs.ranges_m[i] = in;
+            obs.working[i] = 1;
+        }
+        obs.encoders[0] = in;
+        obs.encoders[1] = in;
+        obs.compass = in;
+        ftnav_step(&state, &obs, &cmd);
+        sink = cmd.left + cmd.right;
+    }
+    (void)sink;
+    return 0;
+}
+"#;
+
+/// The test firmware's main file for `calls`.
+pub fn test_firmware(calls: &[FirmwareCall]) -> String {
+    let mut s = String::from(
+        r#"#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/pgmspace.h>
+#include <avr/sleep.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ftnav_policy.h"
+
+typedef struct {
+    float ranges_m[3];
+    float encoders[2];
+    float compass;
+    uint8_t working;
+    uint8_t reset;
+} record;
+
+static const record RECORDS[] PROGMEM = {
+"#,
+    );
+    for c in calls {
+        let o = &c.obs;
+        let working = o.working[0] | (o.working[1] << 1) | (o.working[2] << 2);
+        let _ = writeln!(
+            s,
+            "    {{{{{}, {}, {}}}, {{{}, {}}}, {}, {working}, {}}},",
+            lit(o.ranges_m[0]),
+            lit(o.ranges_m[1]),
+            lit(o.ranges_m[2]),
+            lit(o.encoders[0]),
+            lit(o.encoders[1]),
+            lit(o.compass),
+            u8::from(c.reset),
+        );
+    }
+    s.push_str(
+        r#"};
+
+static volatile uint16_t overflows;
+extern char __heap_start;
+
+ISR(TIMER1_OVF_vect) { ++overflows; }
+
+/* Cycles since the timer started (Timer1 at clk/1 plus its overflows). */
+static uint32_t cycles(void)
+{
+    uint8_t sreg = SREG;
+    uint16_t t, o;
+    cli();
+    t = TCNT1;
+    o = overflows;
+    if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o;
+    SREG = sreg;
+    return ((uint32_t)o << 16) | t;
+}
+
+static void put(char c)
+{
+    while (!(UCSR0A & _BV(UDRE0))) {
+    }
+    UDR0 = c;
+}
+
+static void put_str(const char *p)
+{
+    while (*p) put(*p++);
+}
+
+static void put_num(long v)
+{
+    char buf[12];
+    ltoa(v, buf, 10);
+    put(' ');
+    put_str(buf);
+}
+
+static void put_hex32(uint32_t v)
+{
+    static const char digits[] = "0123456789abcdef";
+    int8_t i;
+    put(' ');
+    for (i = 7; i >= 0; --i) put(digits[(v >> (4 * i)) & 0xf]);
+}
+
+int main(void)
+{
+    static ftnav_state state;
+    uint16_t i;
+    uint32_t overhead, t0;
+    char *p;
+    /* Paint the free RAM below the stack to find the stack's peak afterwards. */
+    for (p = &__heap_start; p < (char *)SP - 64; ++p) *p = (char)0xa5;
+    UCSR0A = _BV(U2X0);
+    UBRR0 = 16;
+    UCSR0B = _BV(TXEN0);
+    TCCR1A = 0;
+    TCCR1B = _BV(CS10);
+    TIMSK1 = _BV(TOIE1);
+    sei();
+    t0 = cycles();
+    overhead = cycles() - t0;
+    for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
+        record r;
+        ftnav_observation obs;
+        ftnav_command cmd;
+        uint32_t start, spent, bits;
+        uint8_t k;
+        memcpy_P(&r, &RECORDS[i], sizeof r);
+        for (k = 0; k < 3; ++k) {
+            obs.ranges_m[k] = r.ranges_m[k];
+            obs.working[k] = (r.working >> k) & 1;
+        }
+        obs.encoders[0] = r.encoders[0];
+        obs.encoders[1] = r.encoders[1];
+        obs.compass = r.compass;
+        start = cycles();
+        if (r.reset) ftnav_reset(&state);
+        ftnav_step(&state, &obs, &cmd);
+        spent = cycles() - start - overhead;
+        memcpy(&bits, &cmd.margin, sizeof bits);
+        put('R');
+        put_num(i);
+        put_num(cmd.left);
+        put_num(cmd.right);
+        put_num(cmd.hold_ms);
+        put_num(cmd.kind);
+        put_hex32(bits);
+        put_num((long)spent);
+        put('\n');
+    }
+    for (p = &__heap_start; p < (char *)RAMEND && *p == (char)0xa5; ++p) {
+    }
+    put('S');
+    put_num((long)((char *)RAMEND - p + 1));
+    put_str("\nE\n");
+    while (!(UCSR0A & _BV(TXC0))) {
+    }
+    cli();
+    sleep_enable();
+    sleep_cpu();
+    return 0;
+}
+"#,
+    );
+    s
+}
+
+/// Flash and static RAM of an AVR executable, from `avr-size` (Berkeley format): flash =
+/// text + data, static RAM = data + bss.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    /// Bytes of program memory.
+    pub flash: u64,
+    /// Bytes of RAM taken before `main` runs.
+    pub static_ram: u64,
+}
+
+/// Runs `avr-size` on an executable.
+pub fn size(elf: &Path) -> Result<Size, String> {
+    let out = run(Command::new("avr-size").arg(elf))?;
+    let line = out
+        .lines()
+        .nth(1)
+        .ok_or_else(|| format!("unexpected avr-size output: {out}"))?;
+    let v: Vec<u64> = line
+        .split_whitespace()
+        .take(3)
+        .map(|x| {
+            x.parse()
+                .map_err(|_| format!("unexpected avr-size output: {out}"))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Size {
+        flash: v[0] + v[1],
+        static_ram: v[1] + v[2],
+    })
+}
+
+/// Builds `main` (a C file in `dir`) with the generated policy into `dir/<name>.elf`.
+pub fn build(dir: &Path, main: &str, name: &str) -> Result<PathBuf, String> {
+    let main_c = dir.join(format!("{name}.c"));
+    std::fs::write(&main_c, main).map_err(|e| e.to_string())?;
+    let elf = dir.join(format!("{name}.elf"));
+    run(Command::new("avr-gcc")
+        .args(avr_flags())
+        .arg("-o")
+        .arg(&elf)
+        .arg(&main_c)
+        .arg(dir.join("ftnav_policy.c"))
+        .arg("-lm"))?;
+    Ok(elf)
+}
+
+/// What the test firmware printed.
+#[derive(Clone, Debug, Default)]
+pub struct FirmwareRun {
+    /// The command of every call, and its cycles.
+    pub calls: Vec<(CCommand, u64)>,
+    /// Peak stack use, bytes.
+    pub peak_stack: u64,
+}
+
+/// Runs an executable in simavr (ATmega328P at 16 MHz), at most `timeout_s` seconds.
+pub fn simulate(elf: &Path, timeout_s: u32) -> Result<FirmwareRun, String> {
+    let out = Command::new("timeout")
+        .arg(timeout_s.to_string())
+        .args(["simavr", "-m", "atmega328p", "-f", "16000000"])
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("simavr: {e}"))?;
+    let text =
+        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    parse_uart(&text).ok_or_else(|| {
+        format!(
+            "simavr (exit {:?}) did not print a complete run:\n{}",
+            out.status.code(),
+            text.chars().take(2000).collect::<String>()
+        )
+    })
+}
+
+/// Reads simavr's echo of the UART; `None` unless the run reached its end line.
+pub fn parse_uart(text: &str) -> Option<FirmwareRun> {
+    let mut clean = String::with_capacity(text.len());
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            // Skip an ANSI colour sequence: ESC [ ... m.
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            clean.push(c);
+        }
+    }
+    let mut run = FirmwareRun::default();
+    let mut complete = false;
+    for line in clean.lines() {
+        let line = line.trim().trim_end_matches('.');
+        let f: Vec<&str> = line.split_whitespace().collect();
+        match f.first() {
+            Some(&"R") if f.len() == 8 => {
+                let n = |i: usize| f[i].parse::<i64>().ok();
+                let margin = f32::from_bits(u32::from_str_radix(f[6], 16).ok()?);
+                let cmd = CCommand {
+                    left: n(2)? as i16,
+                    right: n(3)? as i16,
+                    hold_ms: n(4)? as u16,
+                    kind: n(5)? as u8,
+                    margin,
+                };
+                run.calls.push((cmd, n(7)? as u64));
+            }
+            Some(&"S") if f.len() == 2 => run.peak_stack = f[1].parse().ok()?,
+            Some(&"E") => complete = true,
+            _ => {}
+        }
+    }
+    complete.then_some(run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uart_echo_is_parsed() {
+        let text = "Loaded 1 .text\n\u{1b}[32mR 0 -3 20 4000 0 3f800000 1234.\n\u{1b}[0m\
+                    \u{1b}[32mS 310.\n\u{1b}[0m\u{1b}[32mE.\n\u{1b}[0m";
+        let r = parse_uart(text).unwrap();
+        assert_eq!(r.calls.len(), 1);
+        assert_eq!(r.calls[0].0.left, -3);
+        assert_eq!(r.calls[0].0.margin, 1.0);
+        assert_eq!(r.calls[0].1, 1234);
+        assert_eq!(r.peak_stack, 310);
+        assert!(parse_uart("R 0 1 2 3 4 0 5.\n").is_none());
+    }
+}

@@ -1,0 +1,152 @@
+//! The one place with unsafe code: loading a compiled C policy (a shared library) with
+//! `dlopen` and calling its `ftnav_reset` / `ftnav_step` through `extern "C"`.
+//!
+//! Safety rests on three facts checked elsewhere: the library is compiled by
+//! [`crate::compile::host_library`] from the generated files (so the symbols have the
+//! signatures of `ftnav_policy.h`), [`CObservation`] and [`CCommand`] have the C structs'
+//! layout (`#[repr(C)]`, same field types and order), and the state buffer is at least
+//! `ftnav_state_size()` bytes, 8-byte aligned.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::Path;
+use std::sync::Arc;
+
+/// `ftnav_observation` of the generated header.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CObservation {
+    /// Ranges in metres: right, front, left.
+    pub ranges_m: [f32; 3],
+    /// Working mask: right, front, left.
+    pub working: [u8; 3],
+    /// Encoder speeds (left, right), motor units.
+    pub encoders: [f32; 2],
+    /// Compass heading, radians.
+    pub compass: f32,
+}
+
+/// `ftnav_command` of the generated header.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CCommand {
+    /// Left wheel, motor units.
+    pub left: i16,
+    /// Right wheel, motor units.
+    pub right: i16,
+    /// How long to hold it, ms.
+    pub hold_ms: u16,
+    /// 0 = movement, 1 = perception move.
+    pub kind: u8,
+    /// Distance of the decision from a boundary.
+    pub margin: f32,
+}
+
+const RTLD_NOW: c_int = 2;
+
+extern "C" {
+    fn dlopen(filename: *const c_char, flag: c_int) -> *mut c_void;
+    fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+    fn dlerror() -> *mut c_char;
+}
+
+type ResetFn = unsafe extern "C" fn(*mut c_void);
+type StepFn = unsafe extern "C" fn(*mut c_void, *const CObservation, *mut CCommand);
+type SizeFn = unsafe extern "C" fn() -> usize;
+
+/// A loaded policy library. It stays loaded for the life of the process.
+#[derive(Debug)]
+pub struct CLibrary {
+    reset: ResetFn,
+    step: StepFn,
+    state_words: usize,
+}
+
+// SAFETY: the library's functions touch only the state buffer passed to them (the
+// generated C has no writable globals), so calling them from any thread is sound.
+unsafe impl Send for CLibrary {}
+// SAFETY: as above; `CLibrary` holds only function pointers.
+unsafe impl Sync for CLibrary {}
+
+fn last_error() -> String {
+    // SAFETY: dlerror returns null or a valid C string owned by libdl.
+    unsafe {
+        let e = dlerror();
+        if e.is_null() {
+            "unknown dlopen error".into()
+        } else {
+            CStr::from_ptr(e).to_string_lossy().into_owned()
+        }
+    }
+}
+
+impl CLibrary {
+    /// Loads a shared library built from the generated files plus the size shim
+    /// ([`crate::compile::SHIM`]).
+    pub fn load(path: &Path) -> Result<Arc<Self>, String> {
+        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
+        // SAFETY: a valid NUL-terminated path; the library has no constructors.
+        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
+        if handle.is_null() {
+            return Err(last_error());
+        }
+        let sym = |name: &str| -> Result<*mut c_void, String> {
+            let c_name = CString::new(name).expect("no NUL in symbol names");
+            // SAFETY: a live handle and a valid symbol name.
+            let p = unsafe { dlsym(handle, c_name.as_ptr()) };
+            if p.is_null() {
+                Err(format!("{name}: {}", last_error()))
+            } else {
+                Ok(p)
+            }
+        };
+        // SAFETY: the symbols are the generated functions, whose C signatures are the
+        // function-pointer types above.
+        let (reset, step, size) = unsafe {
+            (
+                std::mem::transmute::<*mut c_void, ResetFn>(sym("ftnav_reset")?),
+                std::mem::transmute::<*mut c_void, StepFn>(sym("ftnav_step")?),
+                std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_state_size")?),
+            )
+        };
+        // SAFETY: `ftnav_state_size` takes nothing and returns sizeof(ftnav_state).
+        let bytes = unsafe { size() };
+        Ok(Arc::new(CLibrary {
+            reset,
+            step,
+            state_words: bytes.div_ceil(8),
+        }))
+    }
+}
+
+/// One caller-owned `ftnav_state` and the library that runs it.
+#[derive(Clone, Debug)]
+pub struct CPolicyState {
+    lib: Arc<CLibrary>,
+    state: Vec<u64>,
+}
+
+impl CPolicyState {
+    /// A fresh, reset state.
+    pub fn new(lib: Arc<CLibrary>) -> Self {
+        let mut s = CPolicyState {
+            state: vec![0; lib.state_words.max(1)],
+            lib,
+        };
+        s.reset();
+        s
+    }
+
+    /// `ftnav_reset`.
+    pub fn reset(&mut self) {
+        // SAFETY: the buffer is large enough and 8-byte aligned (see the module docs).
+        unsafe { (self.lib.reset)(self.state.as_mut_ptr().cast()) }
+    }
+
+    /// `ftnav_step`.
+    pub fn step(&mut self, obs: &CObservation) -> CCommand {
+        let mut out = CCommand::default();
+        // SAFETY: as in `reset`; `obs` and `out` have the C layout.
+        unsafe { (self.lib.step)(self.state.as_mut_ptr().cast(), obs, &mut out) };
+        out
+    }
+}

@@ -1,0 +1,183 @@
+//! Recording the observations of real evaluation episodes, with the Rust policy's decision
+//! (and its distance from a boundary) at every call.
+
+use crate::ffi::CObservation;
+use crate::reference::{Decision, FaultTolerantReference, SimpleReference};
+use ftnav_learn::policy::fault_tolerant::{
+    FaultTolerantPolicy, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS,
+};
+use ftnav_learn::policy::file::{Architecture, PolicyFile};
+use ftnav_learn::policy::simple::SimplePolicy;
+use ftnav_learn::policy::Policy;
+use ftnav_sim::env::{Env, Observation, ResetOptions, SimConfig, Step};
+use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::rng::derive_seed;
+use ftnav_sim::robot::WheelCommand;
+use std::sync::Arc;
+
+/// The evaluation protocol's defaults: the fixed test maze and the master seed.
+pub const TEST_MAZE_SEED: u64 = 2019;
+/// Master seed of the recorded episodes (as `ftnav eval`'s default).
+pub const EVAL_SEED: u64 = 1;
+
+/// One call of the policy: what it was given and what the Rust policy decided.
+#[derive(Clone, Copy, Debug)]
+pub struct Call {
+    /// The observation as the C receives it (metres, f32).
+    pub obs: CObservation,
+    /// The Rust policy's decision.
+    pub rust: Decision,
+}
+
+/// The calls of one episode.
+#[derive(Clone, Debug)]
+pub struct Episode {
+    /// The fault scenario.
+    pub scenario: String,
+    /// Every call in order, from the reset.
+    pub calls: Vec<Call>,
+}
+
+/// The observation as the C API takes it.
+pub fn c_observation(obs: &Observation, max_range: f64) -> CObservation {
+    CObservation {
+        ranges_m: obs.ranges.map(|o| (o * max_range) as f32),
+        working: obs.working.map(u8::from),
+        encoders: obs.encoders.map(|e| e as f32),
+        compass: obs.compass as f32,
+    }
+}
+
+/// An environment on the test maze for `policy`.
+pub fn test_env(policy: &dyn Policy) -> Env {
+    let sim = ftnav_learn::eval::config_for(policy, &SimConfig::default());
+    let world = sim
+        .world
+        .build(&sim.maze, TEST_MAZE_SEED)
+        .expect("the test maze builds");
+    let mut env = Env::new(sim).expect("the default configuration is valid");
+    env.set_world(Arc::new(world));
+    env
+}
+
+/// Reset options of episode `index` (the evaluation protocol's seeds).
+pub fn reset_options(index: u32, scenario: &FaultScenario) -> ResetOptions {
+    ResetOptions {
+        seed: derive_seed(EVAL_SEED, &[TEST_MAZE_SEED, u64::from(index)]),
+        maze_seed: None,
+        start: None,
+        faults: scenario.spec.clone(),
+    }
+}
+
+fn command(d: &Decision) -> WheelCommand {
+    WheelCommand::new(d.command.0, d.command.1)
+}
+
+/// Runs the evaluation episodes `episodes` (indices) of `file`'s policy under `scenario`
+/// and records every call. Panics if the reference ever disagrees with the Rust policy.
+pub fn record(
+    file: &PolicyFile,
+    scenario: &FaultScenario,
+    episodes: std::ops::Range<u32>,
+) -> Vec<Episode> {
+    let policy = file.policy();
+    let mut env = test_env(&*policy);
+    let max_range = env.config().sensors.max_range;
+    episodes
+        .map(|i| {
+            let obs = env
+                .reset_with(&reset_options(i, scenario))
+                .expect("a start pose exists");
+            let calls = match file.architecture {
+                Architecture::Simple => record_simple(file, &mut env, obs, max_range),
+                Architecture::FaultTolerant => {
+                    record_fault_tolerant(file, &mut env, obs, max_range)
+                }
+            };
+            Episode {
+                scenario: scenario.to_string(),
+                calls,
+            }
+        })
+        .collect()
+}
+
+fn record_simple(
+    file: &PolicyFile,
+    env: &mut Env,
+    mut obs: Observation,
+    max_range: f64,
+) -> Vec<Call> {
+    let mut policy = SimplePolicy::new(file.weights.clone().into());
+    let mut reference = SimpleReference::new(&file.weights);
+    let mut calls = Vec::new();
+    loop {
+        let rust = reference.decide(&obs);
+        assert_eq!(
+            command(&rust),
+            policy.act(&obs),
+            "reference = simple policy"
+        );
+        calls.push(Call {
+            obs: c_observation(&obs, max_range),
+            rust,
+        });
+        let s = env.step_for(command(&rust), policy.step_seconds());
+        if s.done() {
+            return calls;
+        }
+        obs = s.observation;
+    }
+}
+
+fn record_fault_tolerant(
+    file: &PolicyFile,
+    env: &mut Env,
+    mut obs: Observation,
+    max_range: f64,
+) -> Vec<Call> {
+    let mut policy = FaultTolerantPolicy::new(file.weights.clone().into());
+    let mut reference = FaultTolerantReference::new(&file.weights);
+    let mut calls = Vec::new();
+    let push =
+        |calls: &mut Vec<Call>, obs: &Observation, reference: &mut FaultTolerantReference| {
+            let rust = reference.decide(obs);
+            calls.push(Call {
+                obs: c_observation(obs, max_range),
+                rust,
+            });
+            rust
+        };
+    loop {
+        // The policy's own run_step, one move at a time.
+        let commands = policy.perception_commands();
+        let mut readings = [Observation::default(); READINGS];
+        let mut ended: Option<Step> = None;
+        for (k, cmd) in commands.into_iter().enumerate() {
+            let d = push(&mut calls, &obs, &mut reference);
+            assert!(d.perceive);
+            assert_eq!(command(&d), cmd, "reference = fault-tolerant perception");
+            let s = env.perceive(cmd, PERCEPTION_SECONDS);
+            if s.done() {
+                ended = Some(s);
+                break;
+            }
+            obs = s.observation;
+            readings[k] = obs;
+        }
+        if ended.is_some() {
+            return calls;
+        }
+        policy.fuse(&readings);
+        let cmd = policy.movement_command();
+        let d = push(&mut calls, &obs, &mut reference);
+        assert!(!d.perceive);
+        assert_eq!(command(&d), cmd, "reference = fault-tolerant movement");
+        let s = env.step_for(cmd, MOVE_SECONDS);
+        if s.done() {
+            return calls;
+        }
+        obs = s.observation;
+    }
+}

@@ -1,0 +1,152 @@
+//! The exported C against ftnav's Rust policies on the host, for every shipped learned
+//! policy (read from `policies/` when the tests run):
+//!
+//! - open loop: the C gets the observations of real evaluation episodes in all seven fault
+//!   masks (at least 10,000 calls per policy) and must return the Rust policy's command
+//!   at every call, except where the Rust value lies within 1e-4 of a rounding or arg-max
+//!   boundary (those are counted and reported);
+//! - closed loop: 1,001 evaluation episodes (143 per mask) driven by the C through FFI
+//!   must reproduce the Rust episodes (steps survived and distance) in at least 99 %.
+
+use ftnav_export::{export, Target};
+use ftnav_export_check::compile::{host_library, write_files};
+use ftnav_export_check::cpolicy::CPolicy;
+use ftnav_export_check::ffi::{CLibrary, CPolicyState};
+use ftnav_export_check::record::{record, test_env, EVAL_SEED, TEST_MAZE_SEED};
+use ftnav_export_check::{scratch_dir, shipped_policies};
+use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
+use ftnav_learn::policy::file::PolicyFile;
+use ftnav_sim::faults::FaultScenario;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Boundary tolerance of the comparison (motor units for wheel values, score units for
+/// the movement arg-max).
+const BOUNDARY: f64 = 1e-4;
+/// Calls recorded per policy, at least.
+const MIN_CALLS: usize = 10_000;
+/// Closed-loop episodes per fault mask (7 × 143 = 1,001).
+const CLOSED_LOOP_PER_MASK: u32 = 143;
+
+fn report(line: &str) {
+    // Straight to the process's stderr, so that it shows in `cargo test` output.
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+fn compile(path: &Path, tag: &str) -> (PolicyFile, Arc<CLibrary>) {
+    let file = PolicyFile::load(path).unwrap();
+    let files = export(&file, &path.display().to_string(), Target::C).unwrap();
+    let dir = scratch_dir(tag);
+    write_files(&dir, &files).unwrap();
+    let lib = host_library(&dir).unwrap_or_else(|e| panic!("{e}"));
+    (file, CLibrary::load(&lib).unwrap())
+}
+
+#[test]
+fn open_loop_the_c_gives_the_rust_commands_on_recorded_observations() {
+    for (n, path) in shipped_policies().iter().enumerate() {
+        let (file, lib) = compile(path, &format!("open-{n}"));
+        let masks = FaultScenario::paper_masks();
+        let per_mask = MIN_CALLS.div_ceil(masks.len());
+        let (mut calls, mut episodes, mut boundary, mut boundary_diff) = (0, 0, 0, 0);
+        let mut off_boundary_diff = Vec::new();
+        let mut max_margin_gap: f64 = 0.0;
+        for scenario in &masks {
+            let mut in_mask = 0;
+            let mut first = 0;
+            while in_mask < per_mask {
+                // Episodes in batches of 8, the protocol's seeds in order.
+                for ep in record(&file, scenario, first..first + 8) {
+                    let mut c = CPolicyState::new(lib.clone());
+                    for call in &ep.calls {
+                        let got = c.step(&call.obs);
+                        let want = call.rust;
+                        let same = (i32::from(got.left), i32::from(got.right)) == want.command
+                            && (got.kind == 1) == want.perceive;
+                        let expected_hold = if want.perceive { 1000 } else { 4000 };
+                        assert_eq!(got.hold_ms, expected_hold, "{}", path.display());
+                        let near = want.margin < BOUNDARY;
+                        boundary += usize::from(near);
+                        if !same && near {
+                            boundary_diff += 1;
+                        }
+                        if !same && !near {
+                            off_boundary_diff.push((ep.scenario.clone(), calls, got, want));
+                        }
+                        if same && !near {
+                            max_margin_gap =
+                                max_margin_gap.max((f64::from(got.margin) - want.margin).abs());
+                        }
+                        calls += 1;
+                        in_mask += 1;
+                    }
+                    episodes += 1;
+                }
+                first += 8;
+            }
+        }
+        report(&format!(
+            "open loop {}: {calls} calls in {episodes} episodes (7 masks); {boundary} calls within \
+             {BOUNDARY} of a boundary, {boundary_diff} of them differ; {} differ elsewhere; \
+             largest margin difference where equal {max_margin_gap:.2e}",
+            path.display(),
+            off_boundary_diff.len()
+        ));
+        assert!(calls >= MIN_CALLS);
+        assert!(
+            off_boundary_diff.is_empty(),
+            "{}: commands differ away from a boundary: {:?}",
+            path.display(),
+            &off_boundary_diff[..off_boundary_diff.len().min(5)]
+        );
+    }
+}
+
+#[test]
+fn closed_loop_the_c_drives_the_simulator_like_the_rust_policy() {
+    for (n, path) in shipped_policies().iter().enumerate() {
+        let (file, lib) = compile(path, &format!("closed-{n}"));
+        let rust = file.policy();
+        let env = test_env(&*rust);
+        let max_range = env.config().sensors.max_range;
+        let c = CPolicy::new(lib, &*rust, max_range);
+        let sim = env.config().clone();
+        let world = sim.world.build(&sim.maze, TEST_MAZE_SEED).unwrap();
+        let worlds = [EvalWorld {
+            seed: TEST_MAZE_SEED,
+            world: Arc::new(world),
+        }];
+        let protocol = EvalProtocol {
+            episodes: CLOSED_LOOP_PER_MASK,
+            seed: EVAL_SEED,
+            trajectories: 0,
+            max_steps: None,
+        };
+        let (mut total, mut same, mut survived) = (0, 0, 0);
+        for scenario in FaultScenario::paper_masks() {
+            let a = evaluate(&*rust, &scenario, &sim, &protocol, &worlds, &|| {}).unwrap();
+            let b = evaluate(&c, &scenario, &sim, &protocol, &worlds, &|| {}).unwrap();
+            for (x, y) in a.episodes.iter().zip(&b.episodes) {
+                total += 1;
+                survived += usize::from(!x.collided);
+                if x.steps_survived == y.steps_survived && x.distance == y.distance {
+                    same += 1;
+                }
+            }
+        }
+        let rate = same as f64 / total as f64;
+        report(&format!(
+            "closed loop {}: {same} of {total} episodes identical (steps survived and distance), \
+             {:.1} %; the Rust policy survived {survived}",
+            path.display(),
+            100.0 * rate
+        ));
+        assert_eq!(total, 7 * CLOSED_LOOP_PER_MASK as usize);
+        assert!(
+            rate >= 0.99,
+            "{}: only {same} of {total} episodes match",
+            path.display()
+        );
+    }
+}
