@@ -12,6 +12,7 @@
 //! [`FaultTolerantPolicy`]: ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy
 
 use crate::literal::{c_float, weights_fingerprint};
+use crate::tanh;
 use crate::PolicySummary;
 use ftnav_learn::policy::fault_tolerant::{
     FUSION_LAYERS, MOVEMENT_ACTIONS, MOVEMENT_LAYERS, MOVE_SECONDS, PERCEPTION_LAYERS,
@@ -133,6 +134,8 @@ fn header_text(p: &PolicySummary) -> String {
              *   call 4  perception reading 3: the fusion network maps the three readings\n\
              *           to a new state, the movement network picks one of 8 actions;\n\
              *           returns it (FTNAV_MOVE, {mov} ms).\n\
+             * Calls 2-4 each add their reading's part of the fusion's first layer (the sum\n\
+             * runs in the same order as in one pass), so the work is spread over the step.\n\
              * Only readings 1-3 enter the fusion network; the reading of call 1 is the\n\
              * reference of the first reading's change (d_o). The compass and working mask\n\
              * are used by calls 2-4.\n",
@@ -153,12 +156,12 @@ fn header_text(p: &PolicySummary) -> String {
              \x20   uint8_t has_prev;           /* 0 until the first reading after ftnav_reset() */\n\
              \x20   uint8_t phase;              /* the next call: 0 = call 1, ..., 3 = call 4 */\n\
              \x20   float fused[{state}];              /* fused state of the previous policy step */\n\
-             \x20   float fusion_in[{fin}];           /* the fusion inputs of this step's readings */\n\
+             \x20   float fusion_acc[{fh}];          /* the fusion's first layer, summed reading by reading */\n\
              \x20   int8_t perception[{pc}];          /* this step's perception commands (l, r) x 3 */\n\
              \x20   float perception_margin[{rd}];    /* their distances from a rounding boundary */\n\
              }} ftnav_state;\n",
             state = STATE,
-            fin = READINGS * READING_VALUES,
+            fh = FUSION_LAYERS[1],
             pc = 2 * READINGS,
             rd = READINGS,
         ),
@@ -170,10 +173,11 @@ fn header_text(p: &PolicySummary) -> String {
          \n\
          /*\n\
          * The {arch} policy as dependency-free C99: no malloc, no writable globals, no libm\n\
-         * beyond tanhf, sinf and cosf. Arithmetic is float (ftnav computes in double: a\n\
+         * beyond sinf and cosf (tanh is a table of cubics within 2e-7 of tanh, three times\n\
+         * faster than avr-libc's tanhf). Arithmetic is float (ftnav computes in double: a\n\
          * command can differ only where ftnav's value lies within about 1e-4 of a rounding\n\
          * or arg-max boundary; the command's margin says how close it was). On AVR the\n\
-         * weights live in program memory (PROGMEM).\n\
+         * weights and the tanh table live in program memory (PROGMEM).\n\
          *\n\
          * Units and conventions (as in the ftnav simulator):\n\
          *   ranges_m    ultrasonic ranges in metres, order right (-90 deg), front (0 deg),\n\
@@ -289,6 +293,7 @@ fn layer_arrays(out: &mut String, layer: &Layer, weights: &[f64]) {
 const COMMON: &str = r#"#include "ftnav_policy.h"
 
 #include <math.h>
+#include <string.h>
 
 #if defined(__AVR__)
 #include <avr/pgmspace.h>
@@ -301,20 +306,96 @@ const COMMON: &str = r#"#include "ftnav_policy.h"
 #define FTNAV_RD_I8(p) (*(p))
 #endif
 
+@TANH_TABLE@
+/* The kind of an input: multiplying by 0, 1 or -1 is exact, so those products need no
+   float multiplication (the sum and its order are unchanged). */
+#define IN_ZERO 0
+#define IN_ONE 1
+#define IN_MINUS_ONE 2
+#define IN_OTHER 3
+
+static uint8_t input_kind(float x)
+{
+    uint32_t u;
+    memcpy(&u, &x, sizeof u);
+    if ((u << 1) == 0) return IN_ZERO;
+    if (u == 0x3f800000ul) return IN_ONE;
+    if (u == 0xbf800000ul) return IN_MINUS_ONE;
+    return IN_OTHER;
+}
+
+/* tanh(|x|) for |x| < TANH_RANGE: the cubic of x's interval of 1/TANH_STEPS, in the
+   position t in [0, 1) within it; +-1 beyond; NaN stays NaN. */
+static float table_tanh(float x)
+{
+    uint32_t u, sign;
+    float a, r;
+    memcpy(&u, &x, sizeof u);
+    sign = u & 0x80000000ul;
+    u &= 0x7fffffff;
+    memcpy(&a, &u, sizeof a);
+    if (!(a < (float)TANH_RANGE)) {
+        r = a == a ? 1.0f : a;
+    } else {
+        float v = a * (float)TANH_STEPS;
+        uint8_t i = (uint8_t)v;
+        float t = v - (float)i;
+        const float *c = TANH_TABLE[i];
+        r = FTNAV_RD(c) + t * (FTNAV_RD(c + 1) + t * (FTNAV_RD(c + 2) + t * FTNAV_RD(c + 3)));
+    }
+    memcpy(&u, &r, sizeof u);
+    u |= sign;
+    memcpy(&r, &u, sizeof r);
+    return r;
+}
+
+/* acc[o] += sum_j w[o * stride + j] x[j] for j < n, in order of j, for o < n_out. */
+static void mac(const float *w, uint8_t stride, const float *x, uint8_t n, uint8_t n_out,
+                float *acc)
+{
+    uint8_t kind[WIDEST_INPUT];
+    uint8_t o, j, special = 0;
+    for (j = 0; j < n; ++j) {
+        kind[j] = input_kind(x[j]);
+        special |= (uint8_t)(kind[j] != IN_OTHER);
+    }
+    for (o = 0; o < n_out; ++o) {
+        const float *row = w + (uint16_t)o * stride;
+        float a = acc[o];
+        if (!special) {
+            for (j = 0; j < n; ++j) a += FTNAV_RD(row + j) * x[j];
+        } else {
+            for (j = 0; j < n; ++j) {
+                switch (kind[j]) {
+                case IN_OTHER: a += FTNAV_RD(row + j) * x[j]; break;
+                case IN_ONE: a += FTNAV_RD(row + j); break;
+                case IN_MINUS_ONE: a -= FTNAV_RD(row + j); break;
+                default: break;
+                }
+            }
+        }
+        acc[o] = a;
+    }
+}
+
+/* y[o] = act(acc[o] + b[o]). */
+static void finish(const float *b, float *acc, uint8_t n_out, float *y, uint8_t use_tanh)
+{
+    uint8_t o;
+    for (o = 0; o < n_out; ++o) {
+        float a = acc[o] + FTNAV_RD(b + o);
+        y[o] = use_tanh ? table_tanh(a) : a;
+    }
+}
+
 /* y = act(W x + b), W row-major (out x in); products summed in input order, then + b. */
 static void dense(const float *w, const float *b, const float *x, uint8_t n_in,
                   uint8_t n_out, float *y, uint8_t use_tanh)
 {
-    uint8_t o, j;
-    for (o = 0; o < n_out; ++o) {
-        float acc = 0.0f;
-        for (j = 0; j < n_in; ++j) {
-            acc += FTNAV_RD(w) * x[j];
-            ++w;
-        }
-        acc += FTNAV_RD(b + o);
-        y[o] = use_tanh ? tanhf(acc) : acc;
-    }
+    uint8_t o;
+    for (o = 0; o < n_out; ++o) y[o] = 0.0f;
+    mac(w, n_in, x, n_in, n_out, y);
+    finish(b, y, n_out, y, use_tanh);
 }
 
 /* round(clamp(50 y, -50, 50)), halves away from zero; *margin = distance of the clamped
@@ -436,7 +517,7 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   uint8_t i;\n\
          \x20   for (i = 0; i < 3; ++i) s->prev_o[i] = 0.0f;\n\
          \x20   for (i = 0; i < {state}; ++i) s->fused[i] = 0.0f;\n\
-         \x20   for (i = 0; i < {fin}; ++i) s->fusion_in[i] = 0.0f;\n\
+         \x20   for (i = 0; i < {fh}; ++i) s->fusion_acc[i] = 0.0f;\n\
          \x20   for (i = 0; i < {pc}; ++i) s->perception[i] = 0;\n\
          \x20   for (i = 0; i < {rd}; ++i) s->perception_margin[i] = 0.0f;\n\
          \x20   s->has_prev = 0;\n\
@@ -450,7 +531,7 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   uint8_t k;",
         actions = actions.join(", "),
         state = STATE,
-        fin = READINGS * READING_VALUES,
+        fh = FUSION_LAYERS[1],
         pc = 2 * READINGS,
         rd = READINGS,
     );
@@ -471,7 +552,18 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   uint8_t i, arg = 0;",
         rd = READINGS,
     );
-    let y = forward_code(out, &nets[0], "s->fusion_in", "    ");
+    let f0 = &nets[0][0];
+    let f1 = &nets[0][1];
+    let _ = writeln!(
+        out,
+        "    finish({f0}_b, s->fusion_acc, {h}, a, 1);\n\
+         \x20   dense({f1}_w, {f1}_b, a, {h}, {o}, b, 1);",
+        f0 = f0.name,
+        f1 = f1.name,
+        h = f1.inputs,
+        o = f1.outputs,
+    );
+    let y = "b";
     let _ = writeln!(
         out,
         "    for (i = 0; i < {state}; ++i) s->fused[i] = {y}[i];",
@@ -498,9 +590,11 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   float o[3], d[3];\n\
          \x20   normalise(s, obs, o, d);\n\
          \x20   if (s->phase == 0) {{\n\
+         \x20       uint8_t i;\n\
+         \x20       for (i = 0; i < {fh}; ++i) s->fusion_acc[i] = 0.0f;\n\
          \x20       perceive(s);\n\
          \x20   }} else {{\n\
-         \x20       float *r = s->fusion_in + (s->phase - 1) * {rv};\n\
+         \x20       float r[{rv}];\n\
          \x20       uint8_t i;\n\
          \x20       for (i = 0; i < 3; ++i) {{\n\
          \x20           r[i] = obs->working[i] ? 1.0f : 0.0f;\n\
@@ -511,6 +605,8 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20       r[10] = cosf(obs->compass);\n\
          \x20       r[11] = obs->encoders[0] / (float)FTNAV_MAX_COMMAND;\n\
          \x20       r[12] = obs->encoders[1] / (float)FTNAV_MAX_COMMAND;\n\
+         \x20       /* This reading's part of the fusion's first layer, in input order. */\n\
+         \x20       mac({f0}_w + (s->phase - 1) * {rv}, {fin}, r, {rv}, {fh}, s->fusion_acc);\n\
          \x20   }}\n\
          \x20   if (s->phase < {rd}) {{\n\
          \x20       out->left = s->perception[2 * s->phase];\n\
@@ -532,18 +628,44 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          }}",
         rv = READING_VALUES,
         rd = READINGS,
+        f0 = nets[0][0].name,
+        fin = READINGS * READING_VALUES,
+        fh = FUSION_LAYERS[1],
         per = ms(PERCEPTION_SECONDS),
         mov = ms(MOVE_SECONDS),
     );
+}
+
+/// The tanh table and the sizes the helpers need.
+fn tanh_table(widest_input: usize) -> String {
+    let mut s = format!(
+        "#define WIDEST_INPUT {widest_input}\n\
+         #define TANH_STEPS {steps}\n\
+         #define TANH_RANGE {range}\n\
+         \n\
+         /* tanh on [i / TANH_STEPS, (i + 1) / TANH_STEPS): c0 + t (c1 + t (c2 + t c3)), the\n\
+         \x20  cubic through tanh at the interval's four Chebyshev nodes (stands in for tanhf). */\n\
+         static const float TANH_TABLE[{n}][4] FTNAV_ROM = {{\n",
+        steps = tanh::STEPS_PER_UNIT,
+        range = tanh::RANGE,
+        n = tanh::RANGE * tanh::STEPS_PER_UNIT,
+    );
+    for c in tanh::table() {
+        let line: Vec<String> = c.iter().map(|&v| c_float(v)).collect();
+        let _ = writeln!(s, "    {{{}}},", line.join(", "));
+    }
+    s.push_str("};\n");
+    s
 }
 
 /// The generated source.
 pub fn source(p: &PolicySummary) -> String {
     let mut s = comment_margins(&provenance(p, SOURCE_NAME));
     s.push('\n');
-    s.push_str(COMMON);
-    s.push('\n');
     let nets = networks(p.architecture);
+    let widest_input = nets.iter().flatten().map(|l| l.inputs).max().unwrap_or(1);
+    s.push_str(&COMMON.replace("@TANH_TABLE@", &tanh_table(widest_input)));
+    s.push('\n');
     for l in nets.iter().flatten() {
         layer_arrays(&mut s, l, &p.weights);
         s.push('\n');

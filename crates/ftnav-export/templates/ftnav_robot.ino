@@ -187,9 +187,15 @@ void setup()
     started_ms = millis();
 }
 
+static bool time_is_up()
+{
+    unsigned long limit = RUN_MS;
+    return limit != 0UL && millis() - started_ms >= limit;
+}
+
 void loop()
 {
-    if (RUN_MS != 0UL && millis() - started_ms >= RUN_MS) {
+    if (time_is_up()) {
         drive(0, 0);
         return;
     }
