@@ -65,3 +65,27 @@ pub fn have_tool(name: &str) -> bool {
         .map(|o| o.status.success() || !o.stdout.is_empty() || !o.stderr.is_empty())
         .unwrap_or(false)
 }
+
+/// A test-only C file that includes the generated source to reach its static table tanh,
+/// next to libm's tanhf: `ftnav_check_tanh` and `ftnav_check_tanhf`.
+pub const TANH_PROBE: &str = "#include \"ftnav_policy.c\"\n\
+float ftnav_check_tanh(float x);\n\
+float ftnav_check_tanhf(float x);\n\
+float ftnav_check_tanh(float x) { return table_tanh(x); }\n\
+float ftnav_check_tanhf(float x) { return tanhf(x); }\n";
+
+/// Compiles [`TANH_PROBE`] against the generated files in `dir` into
+/// `dir/libtanh.so`.
+pub fn tanh_library(dir: &Path) -> Result<PathBuf, String> {
+    std::fs::write(dir.join("tanh_probe.c"), TANH_PROBE).map_err(|e| e.to_string())?;
+    let lib = dir.join("libtanh.so");
+    run(Command::new(host_cc())
+        .args(STRICT)
+        .args(["-O2", "-fPIC", "-shared", "-I"])
+        .arg(dir)
+        .arg("-o")
+        .arg(&lib)
+        .arg(dir.join("tanh_probe.c"))
+        .arg("-lm"))?;
+    Ok(lib)
+}

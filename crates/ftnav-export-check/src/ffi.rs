@@ -150,3 +150,37 @@ impl CPolicyState {
         out
     }
 }
+
+type FloatFn = unsafe extern "C" fn(f32) -> f32;
+
+/// A `float f(float)` function of a loaded library (used to measure the generated tanh).
+#[derive(Clone, Copy, Debug)]
+pub struct CFloatFn(FloatFn);
+
+impl CFloatFn {
+    /// Loads `name` from the library at `path`; it must have the C type `float (float)`.
+    pub fn load(path: &Path, name: &str) -> Result<Self, String> {
+        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
+        let c_name = CString::new(name).map_err(|e| e.to_string())?;
+        // SAFETY: valid NUL-terminated strings; the library has no constructors.
+        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
+        if handle.is_null() {
+            return Err(last_error());
+        }
+        // SAFETY: a live handle and a valid symbol name.
+        let p = unsafe { dlsym(handle, c_name.as_ptr()) };
+        if p.is_null() {
+            return Err(format!("{name}: {}", last_error()));
+        }
+        // SAFETY: the caller names a function of C type `float (float)`.
+        Ok(CFloatFn(unsafe {
+            std::mem::transmute::<*mut c_void, FloatFn>(p)
+        }))
+    }
+
+    /// Calls it.
+    pub fn call(&self, x: f32) -> f32 {
+        // SAFETY: a pure function of one float.
+        unsafe { (self.0)(x) }
+    }
+}

@@ -150,3 +150,35 @@ fn closed_loop_the_c_drives_the_simulator_like_the_rust_policy() {
         );
     }
 }
+
+#[test]
+fn the_generated_tanh_is_within_2e_7_of_tanh() {
+    let path = &shipped_policies()[0];
+    let file = PolicyFile::load(path).unwrap();
+    let dir = scratch_dir("tanh");
+    write_files(&dir, &export(&file, "p.json", Target::C).unwrap()).unwrap();
+    let lib = ftnav_export_check::compile::tanh_library(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let table = ftnav_export_check::ffi::CFloatFn::load(&lib, "ftnav_check_tanh").unwrap();
+    let libm = ftnav_export_check::ffi::CFloatFn::load(&lib, "ftnav_check_tanhf").unwrap();
+    let (mut vs_tanh, mut vs_tanhf, mut libm_vs_tanh): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let n = 2_000_000;
+    for k in 0..=n {
+        let x = (-12.0 + 24.0 * f64::from(k) / f64::from(n)) as f32;
+        let exact = f64::from(x).tanh();
+        let t = f64::from(table.call(x));
+        let f = f64::from(libm.call(x));
+        vs_tanh = vs_tanh.max((t - exact).abs());
+        vs_tanhf = vs_tanhf.max((t - f).abs());
+        libm_vs_tanh = libm_vs_tanh.max((f - exact).abs());
+    }
+    report(&format!(
+        "table tanh on [-12, 12] ({} points): max |error| {vs_tanh:.2e} against tanh (double), \
+         {vs_tanhf:.2e} against glibc tanhf (whose own error is {libm_vs_tanh:.2e})",
+        n + 1
+    ));
+    assert!(vs_tanh < 2e-7, "{vs_tanh:e}");
+    assert_eq!(
+        table.call(0.0),
+        0.0f32.tanh().abs().min(table.call(0.0).abs())
+    );
+}

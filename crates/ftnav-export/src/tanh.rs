@@ -15,8 +15,12 @@ pub const RANGE: usize = 10;
 
 /// The cubic of every interval, `[c0, c1, c2, c3]` with tanh((i + t) / 16) ≈
 /// c0 + t (c1 + t (c2 + t c3)).
+/// The first interval's constant is set to 0 (it is about 2e-9 from the fit), so that
+/// tanh(0) = 0 exactly.
 pub fn table() -> Vec<[f64; 4]> {
-    (0..RANGE * STEPS_PER_UNIT).map(interval_cubic).collect()
+    let mut t: Vec<[f64; 4]> = (0..RANGE * STEPS_PER_UNIT).map(interval_cubic).collect();
+    t[0][0] = 0.0;
+    t
 }
 
 fn interval_cubic(i: usize) -> [f64; 4] {
@@ -35,11 +39,12 @@ fn interval_cubic(i: usize) -> [f64; 4] {
             .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
             .expect("rows remain");
         m.swap(col, pivot);
-        for r in 0..4 {
+        let p = m[col];
+        for (r, row) in m.iter_mut().enumerate() {
             if r != col {
-                let f = m[r][col] / m[col][col];
-                for c in col..5 {
-                    m[r][c] -= f * m[col][c];
+                let f = row[col] / p[col];
+                for (x, y) in row[col..].iter_mut().zip(&p[col..]) {
+                    *x -= f * y;
                 }
             }
         }
@@ -92,6 +97,7 @@ mod tests {
         for x in [0.1f32, 0.7, 2.3, 5.0, 9.99] {
             assert_eq!(eval_f32(&t, -x), -eval_f32(&t, x));
         }
+        assert_eq!(eval_f32(&t, 0.0), 0.0);
         assert_eq!(eval_f32(&t, 10.0), 1.0);
         assert_eq!(eval_f32(&t, -1e30), -1.0);
         assert!(eval_f32(&t, f32::NAN).is_nan());
