@@ -33,12 +33,23 @@ pub fn workspace_root() -> PathBuf {
         .expect("the workspace root exists")
 }
 
-/// The shipped policy files checked by the tests, read when the tests run.
+/// The shipped policy files checked by the tests, read when the tests run: every
+/// `policies/*.json` (at least `simple.json` and `fault-tolerant.json`), sorted by name.
 pub fn shipped_policies() -> Vec<PathBuf> {
-    ["simple", "fault-tolerant"]
-        .iter()
-        .map(|n| workspace_root().join("policies").join(format!("{n}.json")))
-        .collect()
+    let dir = workspace_root().join("policies");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("the policies folder exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    for name in ["simple.json", "fault-tolerant.json"] {
+        assert!(
+            files.iter().any(|f| f.ends_with(name)),
+            "policies/{name} is shipped"
+        );
+    }
+    files
 }
 
 /// A fresh scratch folder for a test.

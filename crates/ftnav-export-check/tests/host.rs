@@ -1,5 +1,5 @@
 //! The exported C against ftnav's Rust policies on the host, for every shipped learned
-//! policy (read from `policies/` when the tests run):
+//! policy (every `policies/*.json`, read when the tests run):
 //!
 //! - open loop: the C gets the observations of real evaluation episodes in all seven fault
 //!   masks (at least 10,000 calls per policy) and must return the Rust policy's command
@@ -13,7 +13,7 @@ use ftnav_export_check::compile::{host_library, write_files};
 use ftnav_export_check::cpolicy::CPolicy;
 use ftnav_export_check::ffi::{CLibrary, CPolicyState};
 use ftnav_export_check::record::{record, test_env, EVAL_SEED, TEST_MAZE_SEED};
-use ftnav_export_check::{scratch_dir, shipped_policies};
+use ftnav_export_check::{scratch_dir, shipped_policies, workspace_root};
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
 use ftnav_learn::policy::file::PolicyFile;
 use ftnav_sim::faults::FaultScenario;
@@ -153,8 +153,8 @@ fn closed_loop_the_c_drives_the_simulator_like_the_rust_policy() {
 
 #[test]
 fn the_generated_tanh_is_within_2e_7_of_tanh() {
-    let path = &shipped_policies()[0];
-    let file = PolicyFile::load(path).unwrap();
+    let path = workspace_root().join("policies/simple.json");
+    let file = PolicyFile::load(&path).unwrap();
     let dir = scratch_dir("tanh");
     write_files(&dir, &export(&file, "p.json", Target::C).unwrap()).unwrap();
     let lib = ftnav_export_check::compile::tanh_library(&dir).unwrap_or_else(|e| panic!("{e}"));
