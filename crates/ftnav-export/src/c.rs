@@ -120,7 +120,8 @@ fn header_text(p: &PolicySummary) -> String {
             "* Timing: one policy step holds one command for {move_ms} ms. Call ftnav_step()\n\
              * once per step with the reading taken at the end of the previous command (the\n\
              * first call after ftnav_reset() gets the first reading), and hold the returned\n\
-             * command for hold_ms. Every command has kind FTNAV_MOVE.\n",
+             * command for hold_ms. Every command has kind FTNAV_MOVE. This policy does not\n\
+             * use the working mask or the compass.\n",
             move_ms = ms(4.0),
         ),
         Architecture::FaultTolerant => format!(
