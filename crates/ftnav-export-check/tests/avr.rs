@@ -107,6 +107,7 @@ fn the_policies_fit_the_atmega328p() {
             path.display(),
             s.static_ram
         );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 
@@ -213,6 +214,7 @@ fn the_emulated_atmega328p_gives_the_host_commands_in_time() {
             path.display()
         );
         assert!(max_step > 0);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 
@@ -263,5 +265,6 @@ fn the_arduino_sketch_compiles_for_the_atmega328p() {
             "arduino sketch {}: compiles for the ATmega328P",
             path.display()
         ));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -40,7 +40,10 @@ fn compile(path: &Path, tag: &str) -> (PolicyFile, Arc<CLibrary>) {
     let dir = scratch_dir(tag);
     write_files(&dir, &files).unwrap();
     let lib = host_library(&dir).unwrap_or_else(|e| panic!("{e}"));
-    (file, CLibrary::load(&lib).unwrap())
+    let loaded = CLibrary::load(&lib).unwrap();
+    // The library stays mapped after its file is gone.
+    let _ = std::fs::remove_dir_all(&dir);
+    (file, loaded)
 }
 
 #[test]
@@ -176,6 +179,7 @@ fn the_generated_tanh_is_within_2e_7_of_tanh() {
          {vs_tanhf:.2e} against glibc tanhf (whose own error is {libm_vs_tanh:.2e})",
         n + 1
     ));
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(vs_tanh < 2e-7, "{vs_tanh:e}");
     assert_eq!(
         table.call(0.0),
