@@ -107,6 +107,44 @@ pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Confi
     })
 }
 
+/// Reads a TOML file over `base`: the fields the file sets replace those of `base`,
+/// tables are merged recursively, and everything the file leaves out keeps `base`'s value.
+/// The file is first read on its own, so unknown or mistyped fields are reported with
+/// their line.
+pub fn load_toml_over<T>(path: &Path, base: &T) -> Result<T, ConfigError>
+where
+    T: serde::Serialize + serde::de::DeserializeOwned,
+{
+    let _alone: T = load_toml(path)?;
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        path: shown.clone(),
+        message: e.to_string(),
+    })?;
+    let parse_error = |message: String| ConfigError::Parse {
+        path: shown.clone(),
+        message,
+    };
+    let over: toml::Table = toml::from_str(&text).map_err(|e| parse_error(e.to_string()))?;
+    let mut merged =
+        toml::Table::try_from(base).map_err(|e| parse_error(format!("base configuration: {e}")))?;
+    merge_tables(&mut merged, over);
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| parse_error(e.to_string().trim_end().replace('\n', " ")))
+}
+
+fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,5 +159,25 @@ mod tests {
         assert!(check_int("n", 0, 1, 5).is_err());
         let nested = check_int("n", 9, 1, 5).unwrap_err().within("episode");
         assert!(nested.to_string().contains("`episode.n`"));
+    }
+
+    #[test]
+    fn a_file_read_over_a_base_keeps_what_it_leaves_out() {
+        use crate::env::SimConfig;
+        let dir = std::env::temp_dir().join(format!("ftnav-over-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c.toml");
+        std::fs::write(&path, "[reward]\nnew_cell_reward = 3\n").unwrap();
+        let mut base = SimConfig::default();
+        base.reward.collision_penalty = 200.0;
+        base.robot.motion_noise.enabled = false;
+        let c = load_toml_over(&path, &base).unwrap();
+        assert_eq!(c.reward.new_cell_reward, 3.0);
+        assert_eq!(c.reward.collision_penalty, 200.0);
+        assert!(!c.robot.motion_noise.enabled);
+        std::fs::write(&path, "[reward]\nnew_cel_reward = 3\n").unwrap();
+        let e = load_toml_over(&path, &base).unwrap_err().to_string();
+        assert!(e.contains("new_cel_reward") && e.contains("c.toml"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -18,10 +18,12 @@
 //! simulator.
 
 use crate::collision::first_contact;
-use crate::config::{check_int, check_range, load_toml, ConfigError};
+use crate::config::{check_int, check_range, load_toml, load_toml_over, ConfigError};
 use crate::coverage::CoverageGrid;
 use crate::faults::FaultSpec;
 use crate::geom::Pose;
+pub use crate::reward::{ForwardBasis, RewardConfig};
+use crate::reward::{Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotConfig, RobotState, WheelCommand};
 use crate::sensor::{SensorConfig, SensorRig};
@@ -76,71 +78,6 @@ impl EpisodeConfig {
     }
 }
 
-/// The reward of SPEC §5 and the coverage grids.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RewardConfig {
-    /// Both wheels must exceed this speed (motor units) for a rewarded step. Default 5.
-    pub v_min: i32,
-    /// The wheels may differ by less than this (motor units). Default 20.
-    pub v_err: i32,
-    /// Columns of the reward coverage grid λ. Default 8 (1 m cells over 8 m).
-    pub grid_cols: usize,
-    /// Rows of the reward coverage grid λ. Default 4.
-    pub grid_rows: usize,
-    /// Columns of the coverage map used in figures. Default 80 (10 cm cells).
-    pub map_cols: usize,
-    /// Rows of the coverage map used in figures. Default 40.
-    pub map_rows: usize,
-    /// Beyond the paper: what a collision costs. The step (policy step or perception
-    /// move) that ends in a collision earns −collision_penalty. Default 0, SPEC §5: a
-    /// collision costs only the rewards it forfeits.
-    pub collision_penalty: f64,
-}
-
-impl Default for RewardConfig {
-    fn default() -> Self {
-        RewardConfig {
-            v_min: 5,
-            v_err: 20,
-            grid_cols: 8,
-            grid_rows: 4,
-            map_cols: 80,
-            map_rows: 40,
-            collision_penalty: 0.0,
-        }
-    }
-}
-
-impl RewardConfig {
-    /// Checks every field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        check_int("v_min", self.v_min.into(), -10_000, 10_000)?;
-        check_int("v_err", self.v_err.into(), 0, 20_000)?;
-        check_int("grid_cols", self.grid_cols as i64, 1, 10_000)?;
-        check_int("grid_rows", self.grid_rows as i64, 1, 10_000)?;
-        check_int("map_cols", self.map_cols as i64, 1, 10_000)?;
-        check_int("map_rows", self.map_rows as i64, 1, 10_000)?;
-        check_range("collision_penalty", self.collision_penalty, 0.0, 1e6)
-    }
-
-    /// rf of SPEC §5: 1 iff vl·vr > 0, vr > 0, |vr − vl| < v_err, vl > v_min and vr > v_min.
-    #[inline]
-    pub fn forward_factor(&self, cmd: WheelCommand) -> f64 {
-        let (vl, vr) = (cmd.left, cmd.right);
-        let ok = vl * vr > 0
-            && vr > 0
-            && (vr - vl).abs() < self.v_err
-            && vl > self.v_min
-            && vr > self.v_min;
-        if ok {
-            1.0
-        } else {
-            0.0
-        }
-    }
-}
-
 /// The whole simulator configuration; `Default` is the paper's setting.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -173,6 +110,14 @@ impl SimConfig {
     /// fields are rejected) and validates it.
     pub fn from_toml_file(path: &FsPath) -> Result<Self, ConfigError> {
         let cfg: SimConfig = load_toml(path)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Loads a configuration from a TOML file over `base` (fields the file leaves out keep
+    /// `base`'s values; see [`load_toml_over`]) and validates it.
+    pub fn from_toml_file_over(path: &FsPath, base: &SimConfig) -> Result<Self, ConfigError> {
+        let cfg = load_toml_over(path, base)?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -339,6 +284,12 @@ pub struct Env {
     last: Step,
     done: bool,
     trace: Option<Vec<Pose>>,
+    start: Pose,
+    tally: StepTally,
+    /// Signed distance driven along the heading (the mean of the two wheels' travel).
+    forward_distance: f64,
+    /// The farthest the robot has been from its start position (at the end of a move).
+    farthest: f64,
 }
 
 impl Env {
@@ -357,7 +308,7 @@ impl Env {
             truncated: false,
             info: Info::default(),
         };
-        Ok(Env {
+        let mut env = Env {
             world,
             world_seed: Some(0),
             pinned: false,
@@ -377,8 +328,14 @@ impl Env {
             last: zero_step,
             done: true,
             trace: None,
+            start: Pose::default(),
+            tally: StepTally::default(),
+            forward_distance: 0.0,
+            farthest: 0.0,
             cfg,
-        })
+        };
+        env.set_record_map(false);
+        Ok(env)
     }
 
     /// The configuration.
@@ -404,8 +361,10 @@ impl Env {
     }
 
     /// Turns the fine coverage map (for figures) on or off; off by default (training
-    /// does not need it).
+    /// does not need it), and always on when the reward needs it
+    /// ([`RewardConfig::needs_map`]).
     pub fn set_record_map(&mut self, on: bool) {
+        let on = on || self.cfg.reward.needs_map();
         if on == self.map.is_some() {
             return;
         }
@@ -429,6 +388,22 @@ impl Env {
     /// The fine coverage map of the current episode, if recorded.
     pub fn coverage_map(&self) -> Option<&CoverageGrid> {
         self.map.as_ref()
+    }
+
+    /// Distinct cells of the fine coverage map visited in this episode (0 when the map is
+    /// not recorded).
+    pub fn map_cells(&self) -> u32 {
+        self.map.as_ref().map_or(0, CoverageGrid::visited_cells)
+    }
+
+    /// Coverage and distance so far.
+    fn progress(&self) -> Progress {
+        Progress {
+            cells: self.coverage.visited_cells(),
+            map_cells: self.map_cells(),
+            forward_distance: self.forward_distance,
+            farthest: self.farthest,
+        }
     }
 
     /// The reward coverage grid λ of the current episode.
@@ -517,6 +492,10 @@ impl Env {
             t.clear();
             t.push(pose);
         }
+        self.start = pose;
+        self.forward_distance = 0.0;
+        self.farthest = 0.0;
+        self.tally = StepTally::begin(self.progress());
         self.last_ranges = [0.0; 3];
         let (observation, info) = self.observe([0, 0], false, true);
         self.last = Step {
@@ -555,6 +534,7 @@ impl Env {
         }
         let cmd = cmd.clamped(self.cfg.robot.max_command);
         let moved = self.advance(cmd, seconds);
+        self.tally.add(cmd, seconds);
         if policy_step {
             self.step += 1;
         }
@@ -562,7 +542,10 @@ impl Env {
             -self.cfg.reward.collision_penalty
         } else if policy_step {
             self.survived += 1;
-            self.cfg.reward.forward_factor(cmd) * f64::from(self.coverage.visited_cells())
+            let progress = self.progress();
+            let r = self.cfg.reward.step_reward(cmd, &self.tally, progress);
+            self.tally = StepTally::begin(progress);
+            r
         } else {
             0.0
         };
@@ -638,6 +621,10 @@ impl Env {
         self.state.pose = pose;
         self.state.wheel_speeds = if collided { [0.0, 0.0] } else { end_speeds };
         self.distance += distance;
+        self.forward_distance += 0.5 * (wheel_dist[0] + wheel_dist[1]);
+        self.farthest = self
+            .farthest
+            .max((pose.position() - self.start.position()).norm());
         self.elapsed += moved_time;
         let per_unit = robot.speed_per_unit;
         let enc = |d: f64| {
@@ -718,6 +705,10 @@ pub struct EpisodeSummary {
     pub distance: f64,
     /// Cells of the reward grid visited.
     pub coverage_cells: u32,
+    /// Distinct cells of the fine coverage map visited (0 when the map is not recorded).
+    pub map_cells: u32,
+    /// Straight-line distance from the start position to the final one, metres.
+    pub net_displacement: f64,
     /// Simulated seconds.
     pub elapsed: f64,
 }
@@ -751,6 +742,8 @@ impl Env {
             episode_return,
             distance: self.distance,
             coverage_cells: self.coverage.visited_cells(),
+            map_cells: self.map_cells(),
+            net_displacement: (self.state.pose.position() - self.start.position()).norm(),
             elapsed: self.elapsed,
         }
     }

@@ -14,7 +14,8 @@
 //! | [`robot`] | differential-drive kinematics, motor lag and noise, encoders, compass |
 //! | [`faults`] | sensor and motor faults, and the named working-sensor masks |
 //! | [`coverage`] | coverage grids updated along the robot's path |
-//! | [`env`] | the task environment (`reset` / `step`), its configuration and reward |
+//! | [`env`] | the task environment (`reset` / `step`) and its configuration |
+//! | [`reward`] | the reward of a policy step (SPEC §5) and its optional shaping terms |
 //! | [`config`] | configuration errors and validation helpers |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |
@@ -28,6 +29,7 @@ pub mod coverage;
 pub mod env;
 pub mod faults;
 pub mod geom;
+pub mod reward;
 pub mod rng;
 pub mod robot;
 pub mod sensor;

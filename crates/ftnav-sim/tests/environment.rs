@@ -225,3 +225,66 @@ fn a_collision_during_perception_keeps_the_completed_steps() {
     assert_eq!(env.steps(), 1);
     assert_eq!(env.summary(0.0).steps_survived, 1);
 }
+
+#[test]
+fn step_mean_judges_the_perception_moves_with_the_step() {
+    use ftnav_sim::reward::ForwardBasis;
+    let mut cfg = quiet_config();
+    cfg.reward.forward_basis = ForwardBasis::StepMean;
+    let mut env = Env::new(cfg).unwrap();
+    env.set_world(open_box());
+    // Three seconds of spinning, then four straight: the mean command is not straight.
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), FaultSpec::healthy());
+    for _ in 0..3 {
+        env.perceive(WheelCommand::new(-50, 50), 1.0);
+    }
+    assert_eq!(env.step_for(WheelCommand::new(20, 20), 4.0).reward, 0.0);
+    // One short glance, then straight: rewarded as SPEC would.
+    env.perceive(WheelCommand::new(-20, 20), 1.0);
+    for _ in 0..2 {
+        env.perceive(WheelCommand::new(30, 30), 1.0);
+    }
+    assert!(env.step_for(WheelCommand::new(30, 30), 4.0).reward >= 1.0);
+    // The SPEC basis rewards the spinning step.
+    let mut spec = Env::new(quiet_config()).unwrap();
+    spec.set_world(open_box());
+    start(&mut spec, Pose::new(2.0, 2.0, 0.0), FaultSpec::healthy());
+    for _ in 0..3 {
+        spec.perceive(WheelCommand::new(-50, 50), 1.0);
+    }
+    assert!(spec.step_for(WheelCommand::new(20, 20), 4.0).reward >= 1.0);
+}
+
+#[test]
+fn shaping_terms_pay_for_new_ground_and_the_summary_shows_exploring() {
+    let mut cfg = quiet_config();
+    cfg.robot.motor.lag = false;
+    cfg.reward.coverage_weight = 0.0;
+    cfg.reward.new_map_cell_reward = 1.0;
+    let mut env = Env::new(cfg.clone()).unwrap();
+    env.set_world(open_box());
+    start(&mut env, Pose::new(0.52, 2.05, 0.0), FaultSpec::healthy());
+    // 40 units for 4 s along +x: 0.1536 m. The 80 × 40 map spans the 4 m × 4 m box, so
+    // its cells are 5 cm wide: from x = 0.52 to 0.6736 the centre enters 3 new columns.
+    let forward = env.step(WheelCommand::new(40, 40));
+    assert_eq!(forward.reward, 3.0);
+    // Spinning on the spot enters no new cell and earns nothing.
+    assert_eq!(env.step(WheelCommand::new(-20, 20)).reward, 0.0);
+    let spun = env.summary(0.0);
+    assert_eq!(spun.map_cells, 4);
+    assert!(
+        (spun.net_displacement - 0.1536).abs() < 1e-9,
+        "{}",
+        spun.net_displacement
+    );
+    // The progress term pays once for each new farthest distance from the start.
+    cfg.reward.new_map_cell_reward = 0.0;
+    cfg.reward.progress_reward = 10.0;
+    let mut env = Env::new(cfg).unwrap();
+    env.set_world(open_box());
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), FaultSpec::healthy());
+    let out = env.step(WheelCommand::new(40, 40));
+    assert!((out.reward - 1.536).abs() < 1e-9, "{}", out.reward);
+    assert!(env.step(WheelCommand::new(-40, -40)).reward.abs() < 1e-9);
+    assert!(env.step(WheelCommand::new(40, 40)).reward.abs() < 1e-9);
+}
