@@ -36,11 +36,12 @@ pub enum Command {
     Train(TrainArgs),
     /// Reproduce the paper's experiments end to end and write an HTML report.
     ///
-    /// Trains both learned policies with the paper's settings (or takes the shipped ones
-    /// with --pretrained), evaluates Braitenberg, simple and fault-tolerant in all seven
-    /// fault scenarios on the test maze and held-out mazes, runs the arena transfer
-    /// experiments and the robustness study, and writes DIR/report.html, DIR/figures/,
-    /// DIR/results.json and the claims table.
+    /// Trains both learned policies under both training presets, `ftnav` (the default)
+    /// and `paper` (or takes the shipped ones with --pretrained), evaluates them, the
+    /// Braitenberg vehicle and the reactive controller in all seven fault scenarios on the
+    /// test maze and held-out mazes, runs the arena transfer experiments and the
+    /// robustness study, and writes DIR/report.html, DIR/figures/, DIR/results.json and
+    /// the claims table with a verdict per preset.
     Reproduce(ReproduceArgs),
     /// Export a learned policy as C99 (and an Arduino sketch for the mBot).
     ///
@@ -99,8 +100,10 @@ pub const DEFAULT_EVAL_SEED: u64 = 1;
 #[derive(Debug, Args)]
 pub struct EvalArgs {
     /// Policies to evaluate, comma-separated: braitenberg (the paper's baseline), reactive
-    /// (a hand-written two-rule controller), simple, fault-tolerant (the shipped trained
-    /// policies), or the path of a policy.json written by `ftnav train`.
+    /// (a hand-written two-rule controller), simple, fault-tolerant (the shipped policies
+    /// trained with the default `ftnav` preset), paper-simple, paper-fault-tolerant (the
+    /// shipped policies of the `paper` preset), or the path of a policy.json written by
+    /// `ftnav train`.
     #[arg(long, default_value = "braitenberg", value_name = "LIST")]
     pub policy: String,
     /// Fault scenarios, comma-separated, or `all` for the paper's seven masks (none, front,
@@ -163,6 +166,15 @@ pub enum SearchScalingArg {
     FanIn,
 }
 
+/// How training episodes draw their fault scenarios.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FaultSamplingArg {
+    /// Each episode independently (the paper).
+    Independent,
+    /// Every scenario gets its share of each generation's episodes.
+    Stratified,
+}
+
 /// Which network to train.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ArchitectureArg {
@@ -172,28 +184,56 @@ pub enum ArchitectureArg {
     FaultTolerant,
 }
 
+/// A training preset (see docs/DECISIONS.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// ftnav's configuration, under which both learned policies do the task (default).
+    Ftnav,
+    /// The paper's configuration: SPEC §5's reward and §7's training settings.
+    Paper,
+}
+
+impl PresetArg {
+    /// The library's preset.
+    pub fn preset(self) -> ftnav_learn::preset::Preset {
+        use ftnav_learn::preset::Preset;
+        match self {
+            PresetArg::Ftnav => Preset::Ftnav,
+            PresetArg::Paper => Preset::Paper,
+        }
+    }
+}
+
 /// Options of `ftnav train`.
+///
+/// Every setting starts from the preset; a flag given on the command line replaces the
+/// preset's value.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// The network to train.
     #[arg(long, value_enum, required_unless_present = "resume")]
     pub policy: Option<ArchitectureArg>,
+    /// The training preset: `ftnav` (default) or `paper`.
+    #[arg(long, value_enum, default_value_t = PresetArg::Ftnav)]
+    pub preset: PresetArg,
     /// Generations of the main phase (paper: 1000).
-    #[arg(long, default_value_t = 1000, value_name = "N")]
-    pub generations: u64,
-    /// Generations of fine-tuning from the chosen solution with σ = 0.01.
-    #[arg(long, default_value_t = 200, value_name = "N")]
-    pub fine_tune: u64,
-    /// Covariance model.
-    #[arg(long, value_enum, default_value_t = OptimizerArg::Sep)]
-    pub optimizer: OptimizerArg,
-    /// Spread of the initial search over the parameters (see docs/DECISIONS.md).
-    #[arg(long, value_enum, default_value_t = SearchScalingArg::FanIn)]
-    pub search_scaling: SearchScalingArg,
-    /// Gain of the fan-in scaling: a weight with fan-in k starts with σ · gain / √k.
-    #[arg(long, default_value_t = 2.0, value_name = "G")]
-    pub search_gain: f64,
-    /// Draw the 16 candidates of a generation independently instead of in mirrored pairs
+    #[arg(long, value_name = "N")]
+    pub generations: Option<u64>,
+    /// Generations of fine-tuning from the chosen solution with σ = 0.01 (paper: 200).
+    #[arg(long, value_name = "N")]
+    pub fine_tune: Option<u64>,
+    /// Covariance model (default: sep).
+    #[arg(long, value_enum)]
+    pub optimizer: Option<OptimizerArg>,
+    /// Spread of the initial search over the parameters (default: fan-in; see
+    /// docs/DECISIONS.md).
+    #[arg(long, value_enum)]
+    pub search_scaling: Option<SearchScalingArg>,
+    /// Gain of the fan-in scaling: a weight with fan-in k starts with σ · gain / √k
+    /// (default 2).
+    #[arg(long, value_name = "G")]
+    pub search_gain: Option<f64>,
+    /// Draw the candidates of a generation independently instead of in mirrored pairs
     /// m ± σy with pairwise selection (the default).
     #[arg(long)]
     pub independent_sampling: bool,
@@ -204,6 +244,26 @@ pub struct TrainArgs {
     /// none for the simple policy, the seven masks for the fault-tolerant one).
     #[arg(long, value_name = "LIST")]
     pub faults: Option<String>,
+    /// How a generation's episodes draw their fault scenarios: independently (the
+    /// paper), or stratified so that every scenario gets its share of every generation.
+    #[arg(long, value_enum)]
+    pub fault_sampling: Option<FaultSamplingArg>,
+    /// A curriculum: the first N generations of every main-phase run train on
+    /// --warmup-faults (default `none`) before --faults take over.
+    #[arg(long, value_name = "N")]
+    pub warmup: Option<u64>,
+    /// Fault scenarios of the warm-up generations, comma-separated, uniformly.
+    #[arg(long, value_name = "LIST", requires = "warmup")]
+    pub warmup_faults: Option<String>,
+    /// Further independent main-phase runs; the best by validation is fine-tuned.
+    #[arg(long, value_name = "N")]
+    pub restarts: Option<u32>,
+    /// Episodes per candidate and generation (paper: 8).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub episodes_per_candidate: Option<u64>,
+    /// CMA-ES population (paper: 16).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100_000))]
+    pub population: Option<u64>,
     /// Simulator configuration file (TOML); default: the paper's setting.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -221,7 +281,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Continue the run checkpointed in DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "preset", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling", "fault_sampling", "warmup", "warmup_faults", "restarts", "episodes_per_candidate", "population"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
@@ -238,6 +298,9 @@ pub struct ReproduceArgs {
     /// Use the shipped trained policies instead of training.
     #[arg(long)]
     pub pretrained: bool,
+    /// Only this training preset's policies (default: both, `ftnav` and `paper`).
+    #[arg(long, value_enum)]
+    pub preset: Option<PresetArg>,
     /// Output folder (created if missing). Training resumes from DIR/train if present.
     #[arg(long, value_name = "DIR", default_value = "reproduce")]
     pub out: PathBuf,
@@ -255,8 +318,8 @@ pub struct ReproduceArgs {
 /// Options of `ftnav export`.
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// The learned policy: simple, fault-tolerant (the shipped ones) or a policy.json
-    /// written by `ftnav train`.
+    /// The learned policy: simple, fault-tolerant, paper-simple, paper-fault-tolerant (the
+    /// shipped ones) or a policy.json written by `ftnav train`.
     #[arg(long, value_name = "NAME|FILE.json")]
     pub policy: String,
     /// What to generate: c (ftnav_policy.h, ftnav_policy.c) or arduino (the same plus

@@ -117,6 +117,8 @@ fn results_json_has_the_documented_keys() {
         "seconds_survived",
         "distance_m",
         "coverage_cells",
+        "map_cells",
+        "net_displacement_m",
         "mean_return",
         "coverage_map",
     ];
@@ -135,6 +137,8 @@ fn results_json_has_the_documented_keys() {
     assert_eq!(entry["steps_survived"]["histogram"]["bin_width"], 40.0);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 5);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert!(header.contains(&"map_cells") && header.contains(&"net_displacement_m"));
 }
 
 /// Runs a bad command: exit code 2, a one-line message that mentions `needle`, and
@@ -365,7 +369,7 @@ fn the_shipped_policies_evaluate() {
     let o = ftnav(&[
         "eval",
         "--policy",
-        "simple,fault-tolerant,reactive",
+        "simple,fault-tolerant,paper-simple,paper-fault-tolerant,reactive",
         "--faults",
         "none,front",
         "--episodes",
@@ -389,6 +393,10 @@ fn the_shipped_policies_evaluate() {
             "simple",
             "fault-tolerant",
             "fault-tolerant",
+            "paper-simple",
+            "paper-simple",
+            "paper-fault-tolerant",
+            "paper-fault-tolerant",
             "reactive",
             "reactive"
         ]
@@ -429,20 +437,49 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         !html.contains("http://") && !html.contains("https://"),
         "self-contained"
     );
-    // Every claim of SPEC §9 is in the table, and its figure is the one in results.json.
+    // Every claim of SPEC §9 is in the table with a verdict per preset (the default
+    // first), and its figures are those in results.json.
     let claims = v["claims"].as_array().unwrap();
     assert_eq!(claims.len(), 10);
     for c in claims {
-        let ours = c["ours"]
-            .as_str()
-            .unwrap()
-            .replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;");
-        assert!(
-            html.contains(&ours),
-            "claim figure `{ours}` not in the report"
-        );
+        let verdicts = c["verdicts"].as_array().unwrap();
+        let presets: Vec<&str> = verdicts
+            .iter()
+            .map(|v| v["preset"].as_str().unwrap())
+            .collect();
+        assert_eq!(presets, ["ftnav", "paper"]);
+        for verdict in verdicts {
+            let ours = verdict["ours"]
+                .as_str()
+                .unwrap()
+                .replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;");
+            assert!(
+                html.contains(&ours),
+                "claim figure `{ours}` not in the report"
+            );
+        }
+    }
+    assert!(html.contains("verdict, ftnav preset") && html.contains("verdict, paper preset"));
+    // Both presets' policies are evaluated, with the exploring measures.
+    let policies: Vec<&str> = v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["policy"].as_str().unwrap())
+        .collect();
+    for p in [
+        "simple",
+        "fault-tolerant",
+        "paper-simple",
+        "paper-fault-tolerant",
+    ] {
+        assert!(policies.contains(&p), "{p} not evaluated");
+    }
+    for e in v["results"].as_array().unwrap() {
+        assert!(e["map_cells"]["mean"].as_f64().unwrap() >= 1.0);
+        assert!(e["net_displacement_m"]["median"].as_f64().unwrap() >= 0.0);
     }
     // The survival rates of the test-maze table are those of results.json.
     for e in v["results"].as_array().unwrap() {
@@ -461,7 +498,11 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         "survival",
         "robustness",
         "cmp_front_coverage",
+        "cmp_ft_none_distance",
+        "hist_paper-simple_none",
+        "training_paper",
         "traj_arena",
+        "traj_arena_paper-fault-tolerant",
     ] {
         let svg = std::fs::read_to_string(figures.join(format!("{stem}.svg"))).unwrap();
         assert!(
@@ -610,4 +651,62 @@ fn export_bad_input_is_one_line_exit_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn train_starts_from_the_preset_and_flags_and_config_files_override_it() {
+    let train = |name: &str, extra: &[&str]| -> serde_json::Value {
+        let dir = tmp(name);
+        let mut args = vec![
+            "train",
+            "--policy",
+            "simple",
+            "--generations",
+            "1",
+            "--fine-tune",
+            "0",
+            "--restarts",
+            "0",
+            "--episodes-per-candidate",
+            "2",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = ftnav(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(dir.join("policy.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["config"].clone()
+    };
+    let paper = train("preset-paper", &["--preset", "paper"]);
+    let ftnav_default = train("preset-ftnav", &[]);
+    assert_eq!(paper["sim"]["reward"]["collision_penalty"], 0.0);
+    assert_eq!(paper["sim"]["reward"]["coverage_weight"], 1.0);
+    assert_ne!(paper["sim"]["reward"], ftnav_default["sim"]["reward"]);
+    // The flags given replace the preset's values.
+    assert_eq!(ftnav_default["train"]["restarts"], 0);
+    assert_eq!(ftnav_default["train"]["episodes_per_candidate"], 2);
+    // A config file is read over the preset: what it leaves out keeps the preset's value.
+    let dir = tmp("preset-config");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("over.toml");
+    std::fs::write(&file, "[reward]\nnew_cell_reward = 3\n").unwrap();
+    let over = train("preset-over", &["--config", file.to_str().unwrap()]);
+    let mut want = ftnav_default["sim"]["reward"].clone();
+    want["new_cell_reward"] = 3.0.into();
+    assert_eq!(over["sim"]["reward"], want);
+    // An unknown preset lists the valid ones.
+    let o = ftnav(&[
+        "train",
+        "--policy",
+        "simple",
+        "--preset",
+        "mine",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("ftnav") && stderr(&o).contains("paper"));
 }

@@ -84,6 +84,11 @@ pub struct EpisodeRecord {
     pub distance: f64,
     /// Cells of the 8 × 4 reward grid visited.
     pub coverage_cells: u32,
+    /// Distinct cells of the fine 80 × 40 coverage map visited (10 cm cells): how much
+    /// ground the robot has been over, which circling in place keeps near 10.
+    pub map_cells: u32,
+    /// Straight-line distance from the start to the final position, metres.
+    pub net_displacement: f64,
     /// Sum of rewards.
     pub episode_return: f64,
 }
@@ -162,7 +167,9 @@ fn run_episode(
     if !Arc::ptr_eq(env.world(), &world.world) {
         env.set_world(world.world.clone());
     }
-    env.set_record_map(record_map);
+    // The fine map is kept in every episode (for its distinct-cell count); only the
+    // test maze's maps are summed into the coverage figure.
+    env.set_record_map(true);
     env.set_record_trace(record_trajectory);
     let seed = derive_seed(protocol.seed, &[world.seed, u64::from(index)]);
     let opts = ResetOptions {
@@ -200,6 +207,8 @@ fn run_episode(
         seconds_survived: summary.elapsed,
         distance: summary.distance,
         coverage_cells: summary.coverage_cells,
+        map_cells: summary.map_cells,
+        net_displacement: summary.net_displacement,
         episode_return: summary.episode_return,
     };
     let trajectory = record_trajectory.then(|| Trajectory {
@@ -211,11 +220,7 @@ fn run_episode(
     });
     Ok(EpisodeOutput {
         record,
-        map: if record_map {
-            env.coverage_map().cloned()
-        } else {
-            None
-        },
+        map: record_map.then(|| env.coverage_map().cloned()).flatten(),
         trajectory,
     })
 }

@@ -8,8 +8,10 @@
 //! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
+//! | [`preset`] | the training presets: the paper's configuration and ftnav's |
 
 pub mod cmaes;
 pub mod eval;
 pub mod policy;
+pub mod preset;
 pub mod train;

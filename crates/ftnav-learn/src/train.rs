@@ -25,7 +25,7 @@ use crate::eval::config_for;
 use crate::policy::file::Architecture;
 use crate::policy::Policy;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
-use ftnav_sim::faults::{FaultScenario, MASK_NAMES};
+use ftnav_sim::faults::{FaultScenario, FaultSpec, MASK_NAMES};
 use ftnav_sim::rng::{derive_seed, stream};
 use rand::Rng;
 use rayon::prelude::*;
@@ -129,6 +129,44 @@ pub struct TrainConfig {
     /// Validation episodes at the end of a phase, spread evenly over the scenarios of
     /// `faults` (rounded up to a multiple of their number). Default 400.
     pub validation_episodes: usize,
+    /// How the scenarios of a generation's episodes are drawn. Paper: independently.
+    #[serde(default)]
+    pub fault_sampling: FaultSampling,
+    /// Beyond the paper: a curriculum. The first generations of every main-phase run
+    /// draw their scenarios from other weights (for example `none` only) before `faults`
+    /// take over. Default: none.
+    #[serde(default)]
+    pub warmup: Option<Warmup>,
+    /// Beyond the paper: further independent main-phase runs (new optimiser seed, new
+    /// episodes, from the origin again). Validation keeps the best solution over all runs,
+    /// and fine-tuning starts from it. Default 0.
+    #[serde(default)]
+    pub restarts: u32,
+}
+
+/// How the fault scenarios of a generation's episodes are drawn from their weights.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FaultSampling {
+    /// Each episode draws its scenario independently (the paper: "a fault mask drawn per
+    /// episode").
+    #[default]
+    Independent,
+    /// Systematic sampling: one uniform offset per generation, episode j takes the
+    /// quantile (offset + j) / episodes of the weights. Every scenario gets its share of
+    /// each generation's episodes, to within one, so the candidates' scores are not
+    /// dominated by which scenarios the generation happened to draw.
+    Stratified,
+}
+
+/// The first stage of a curriculum (see [`TrainConfig::warmup`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Warmup {
+    /// Generations at the start of every main-phase run that use these scenarios.
+    pub generations: u64,
+    /// Scenarios and weights of the warm-up generations.
+    pub faults: Vec<(String, f64)>,
 }
 
 impl TrainConfig {
@@ -155,7 +193,15 @@ impl TrainConfig {
             faults,
             hall_of_fame: 64,
             validation_episodes: 400,
+            fault_sampling: FaultSampling::Independent,
+            warmup: None,
+            restarts: 0,
         }
+    }
+
+    /// Generations of a whole run: every main-phase run and fine-tuning.
+    pub fn total_generations(&self) -> u64 {
+        self.generations * (u64::from(self.restarts) + 1) + self.fine_tune_generations
     }
 }
 
@@ -240,11 +286,43 @@ pub struct Candidate {
     pub generation: u64,
 }
 
-/// One training episode: its seed and fault scenario.
+/// One training episode: its seed and faults.
 #[derive(Clone, Debug)]
 struct EpisodeSpec {
     seed: u64,
-    scenario: usize,
+    faults: FaultSpec,
+}
+
+/// Checks a weighted scenario list of `field`: at least one scenario, weights finite and
+/// non-negative with a positive sum; returns the parsed scenarios.
+fn parse_weighted(
+    field: &'static str,
+    faults: &[(String, f64)],
+) -> Result<Vec<FaultScenario>, TrainError> {
+    if faults.is_empty()
+        || faults.iter().any(|(_, w)| !(w.is_finite() && *w >= 0.0))
+        || faults.iter().map(|(_, w)| w).sum::<f64>() <= 0.0
+    {
+        return Err(invalid(
+            field,
+            "needs at least one scenario, with non-negative weights of positive sum",
+        ));
+    }
+    faults
+        .iter()
+        .map(|(name, _)| FaultScenario::parse(name).map_err(|e| invalid(field, e.to_string())))
+        .collect()
+}
+
+/// The index whose weight interval holds `u` ∈ [0, Σw).
+fn pick_weighted(weights: &[(String, f64)], mut u: f64) -> usize {
+    for (i, (_, w)) in weights.iter().enumerate() {
+        if u < *w {
+            return i;
+        }
+        u -= w;
+    }
+    weights.len() - 1
 }
 
 /// A training run; serializes completely for checkpoints.
@@ -259,8 +337,13 @@ pub struct Trainer {
     hall: Vec<Candidate>,
     chosen: Option<Candidate>,
     history: Vec<GenerationRecord>,
+    /// Index of the main-phase run under way (0, then 1 … `restarts`).
+    #[serde(default)]
+    run: u32,
     #[serde(skip)]
     scenarios: Vec<FaultScenario>,
+    #[serde(skip)]
+    warmup_scenarios: Vec<FaultScenario>,
 }
 
 impl Trainer {
@@ -282,16 +365,10 @@ impl Trainer {
         if config.hall_of_fame == 0 {
             return Err(invalid("hall_of_fame", "must be at least 1"));
         }
-        if config.faults.is_empty()
-            || config
-                .faults
-                .iter()
-                .any(|(_, w)| w.is_nan() || *w < 0.0 || !w.is_finite())
-            || config.faults.iter().map(|(_, w)| w).sum::<f64>() <= 0.0
-        {
+        if config.restarts > 0 && config.generations == 0 {
             return Err(invalid(
-                "faults",
-                "needs at least one scenario, with non-negative weights of positive sum",
+                "restarts",
+                "needs main-phase generations (generations ≥ 1)",
             ));
         }
         if let SearchScaling::FanIn { gain } = config.search_scaling {
@@ -320,7 +397,9 @@ impl Trainer {
             hall: Vec::new(),
             chosen: None,
             history: Vec::new(),
+            run: 0,
             scenarios: Vec::new(),
+            warmup_scenarios: Vec::new(),
         };
         t.parse_scenarios()?;
         if t.config.generations == 0 {
@@ -335,14 +414,11 @@ impl Trainer {
     }
 
     fn parse_scenarios(&mut self) -> Result<(), TrainError> {
-        self.scenarios = self
-            .config
-            .faults
-            .iter()
-            .map(|(name, _)| {
-                FaultScenario::parse(name).map_err(|e| invalid("faults", e.to_string()))
-            })
-            .collect::<Result<_, _>>()?;
+        self.scenarios = parse_weighted("faults", &self.config.faults)?;
+        self.warmup_scenarios = match &self.config.warmup {
+            Some(w) => parse_weighted("warmup.faults", &w.faults)?,
+            None => Vec::new(),
+        };
         Ok(())
     }
 
@@ -394,25 +470,46 @@ impl Trainer {
         }
     }
 
+    /// The stream tag of a phase's episodes: the phase's number, and for the further
+    /// main-phase runs of [`TrainConfig::restarts`] 100 + the run's index.
+    fn episode_tag(&self, phase: Phase) -> u64 {
+        match phase {
+            Phase::Main if self.run > 0 => 100 + u64::from(self.run),
+            _ => phase as u64,
+        }
+    }
+
     /// The episodes of generation `g` of a phase.
     fn generation_episodes(&self, phase: Phase, g: u64) -> Vec<EpisodeSpec> {
-        let phase_tag = phase as u64;
-        let weights: Vec<f64> = self.config.faults.iter().map(|(_, w)| *w).collect();
-        let total: f64 = weights.iter().sum();
-        (0..self.config.episodes_per_candidate as u64)
+        let tag = self.episode_tag(phase);
+        let (faults, scenarios) = match &self.config.warmup {
+            Some(w) if phase == Phase::Main && g < w.generations => {
+                (&w.faults, &self.warmup_scenarios)
+            }
+            _ => (&self.config.faults, &self.scenarios),
+        };
+        let total: f64 = faults.iter().map(|(_, w)| w).sum();
+        let episodes = self.config.episodes_per_candidate as u64;
+        let offset = match self.config.fault_sampling {
+            FaultSampling::Independent => 0.0,
+            FaultSampling::Stratified => {
+                stream(self.config.seed, &[tags::MASK, tag, g]).random::<f64>()
+            }
+        };
+        (0..episodes)
             .map(|j| {
-                let seed = derive_seed(self.config.seed, &[tags::EPISODE, phase_tag, g, j]);
-                let mut rng = stream(self.config.seed, &[tags::MASK, phase_tag, g, j]);
-                let mut u = rng.random::<f64>() * total;
-                let mut scenario = weights.len() - 1;
-                for (i, w) in weights.iter().enumerate() {
-                    if u < *w {
-                        scenario = i;
-                        break;
+                let seed = derive_seed(self.config.seed, &[tags::EPISODE, tag, g, j]);
+                let u = match self.config.fault_sampling {
+                    FaultSampling::Independent => {
+                        stream(self.config.seed, &[tags::MASK, tag, g, j]).random::<f64>()
                     }
-                    u -= w;
+                    FaultSampling::Stratified => (offset + j as f64) / episodes as f64,
+                };
+                let scenario = pick_weighted(faults, u * total);
+                EpisodeSpec {
+                    seed,
+                    faults: scenarios[scenario].spec.clone(),
                 }
-                EpisodeSpec { seed, scenario }
             })
             .collect()
     }
@@ -428,7 +525,7 @@ impl Trainer {
             .flat_map(|s| (0..per_fault as u64).map(move |j| (s, j)))
             .map(|(s, j)| EpisodeSpec {
                 seed: derive_seed(self.config.seed, &[tags::VALIDATION, s as u64, j]),
-                scenario: s,
+                faults: self.scenarios[s].spec.clone(),
             })
             .collect()
     }
@@ -457,7 +554,7 @@ impl Trainer {
                         seed: ep.seed,
                         maze_seed: None,
                         start: None,
-                        faults: self.scenarios[ep.scenario].spec.clone(),
+                        faults: ep.faults.clone(),
                     };
                     run_episode(env, policy.as_mut(), &opts)
                 },
@@ -563,9 +660,20 @@ impl Trainer {
         let mut chosen = contenders.swap_remove(best);
         chosen.score = score;
         let next = match self.phase {
+            Phase::Main if self.run < self.config.restarts => Phase::Main,
             Phase::Main if self.config.fine_tune_generations > 0 => Phase::FineTune,
             _ => Phase::Done,
         };
+        if next == Phase::Main {
+            // A new independent run from the start point, with its own optimiser stream.
+            self.run += 1;
+            let options = CmaesOptions {
+                seed: derive_seed(self.config.seed, &[tags::OPTIMIZER, 2, u64::from(self.run)]),
+                ..self.es.options().clone()
+            };
+            let n = self.es.dim();
+            self.es = Cmaes::new(options, &vec![0.0; n])?;
+        }
         if next == Phase::FineTune {
             let options = CmaesOptions {
                 sigma0: self.config.fine_tune_sigma,
@@ -711,6 +819,114 @@ mod tests {
         assert_eq!(a.len(), 2);
         assert_ne!(a[0].seed, b[0].seed);
         assert_eq!(a[0].seed, t.generation_episodes(Phase::Main, 0)[0].seed);
+    }
+
+    #[test]
+    fn stratified_sampling_gives_every_scenario_its_share_of_each_generation() {
+        let cfg = TrainConfig {
+            episodes_per_candidate: 14,
+            fault_sampling: FaultSampling::Stratified,
+            ..tiny(Architecture::FaultTolerant)
+        };
+        let t = Trainer::new(cfg, SimConfig::default()).unwrap();
+        for g in 0..5 {
+            let eps = t.generation_episodes(Phase::Main, g);
+            for s in &t.scenarios {
+                let n = eps.iter().filter(|e| e.faults == s.spec).count();
+                assert_eq!(n, 2, "generation {g}, {}", s.name);
+            }
+        }
+    }
+
+    #[test]
+    fn warm_up_generations_train_on_their_own_scenarios_then_the_faults_take_over() {
+        let cfg = TrainConfig {
+            episodes_per_candidate: 21,
+            warmup: Some(Warmup {
+                generations: 2,
+                faults: vec![("none".into(), 1.0)],
+            }),
+            ..tiny(Architecture::FaultTolerant)
+        };
+        let t = Trainer::new(cfg, SimConfig::default()).unwrap();
+        let healthy = FaultSpec::healthy();
+        for g in 0..2 {
+            let eps = t.generation_episodes(Phase::Main, g);
+            assert!(eps.iter().all(|e| e.faults == healthy), "generation {g}");
+        }
+        let later = t.generation_episodes(Phase::Main, 2);
+        assert!(later.iter().any(|e| e.faults != healthy));
+        // Fine-tuning trains on the faults from its first generation.
+        let fine = t.generation_episodes(Phase::FineTune, 0);
+        assert!(fine.iter().any(|e| e.faults != healthy));
+        // Warm-up scenarios are checked like the faults.
+        let bad = TrainConfig {
+            warmup: Some(Warmup {
+                generations: 2,
+                faults: vec![("nnone".into(), 1.0)],
+            }),
+            ..tiny(Architecture::FaultTolerant)
+        };
+        let e = Trainer::new(bad, SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`warmup.faults`"), "{e}");
+    }
+
+    #[test]
+    fn restarts_run_the_main_phase_again_and_keep_the_best_and_resume_bit_identically() {
+        let cfg = TrainConfig {
+            restarts: 2,
+            fault_sampling: FaultSampling::Stratified,
+            warmup: Some(Warmup {
+                generations: 1,
+                faults: vec![("none".into(), 1.0)],
+            }),
+            ..tiny(Architecture::FaultTolerant)
+        };
+        assert_eq!(cfg.total_generations(), 3 * 3 + 2);
+        let full = run_to_end(Trainer::new(cfg.clone(), SimConfig::default()).unwrap());
+        assert_eq!(full.history().len(), 11);
+        let main: Vec<Phase> = full.history()[..9].iter().map(|r| r.phase).collect();
+        assert!(main.iter().all(|p| *p == Phase::Main));
+        let mut part = Trainer::new(cfg, SimConfig::default()).unwrap();
+        for _ in 0..5 {
+            part.step().unwrap();
+        }
+        let mut resumed: Trainer =
+            serde_json::from_str(&serde_json::to_string(&part).unwrap()).unwrap();
+        resumed.after_resume().unwrap();
+        let resumed = run_to_end(resumed);
+        assert_eq!(resumed.chosen(), full.chosen());
+        let means = |t: &Trainer| {
+            t.history()
+                .iter()
+                .map(|r| r.mean.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(means(&resumed), means(&full));
+        // The runs see different episodes.
+        let t = Trainer::new(
+            TrainConfig {
+                restarts: 1,
+                ..tiny(Architecture::Simple)
+            },
+            SimConfig::default(),
+        )
+        .unwrap();
+        let mut second = Trainer::new(
+            TrainConfig {
+                restarts: 1,
+                ..tiny(Architecture::Simple)
+            },
+            SimConfig::default(),
+        )
+        .unwrap();
+        second.run = 1;
+        assert_ne!(
+            t.generation_episodes(Phase::Main, 0)[0].seed,
+            second.generation_episodes(Phase::Main, 0)[0].seed
+        );
     }
 
     #[test]

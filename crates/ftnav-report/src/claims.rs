@@ -128,10 +128,66 @@ pub struct Claim {
     pub reproduced: Option<bool>,
 }
 
+/// One row of the claims table with a verdict per training preset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ClaimRow {
+    /// The policy the claim is about (its role: `simple`, `fault-tolerant`, ...).
+    pub policy: String,
+    /// The fault scenario.
+    pub fault: String,
+    /// What the paper reports.
+    pub reported: String,
+    /// Our criterion for "reproduced".
+    pub criterion: String,
+    /// Our figure and verdict with each preset's policies.
+    pub verdicts: Vec<Verdict>,
+}
+
+/// A claim's verdict with one preset's policies.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// The training preset.
+    pub preset: String,
+    /// Our figure.
+    pub ours: String,
+    /// Whether it meets the criterion (`None` if it could not be measured).
+    pub reproduced: Option<bool>,
+}
+
+/// Joins the claims of several presets (each from [`claims`], so in the same order) into
+/// rows with one verdict per preset.
+pub fn claim_table(per_preset: &[(&str, Vec<Claim>)]) -> Vec<ClaimRow> {
+    let Some((_, first)) = per_preset.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .enumerate()
+        .map(|(i, c)| ClaimRow {
+            policy: c.policy.clone(),
+            fault: c.fault.clone(),
+            reported: c.reported.clone(),
+            criterion: c.criterion.clone(),
+            verdicts: per_preset
+                .iter()
+                .map(|(preset, cs)| Verdict {
+                    preset: (*preset).to_string(),
+                    ours: cs[i].ours.clone(),
+                    reproduced: cs[i].reproduced,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 /// The results a claims table is computed from.
 pub struct ClaimInputs<'a> {
     /// Looks up the test-maze entry of (policy, fault).
     pub entry: &'a dyn Fn(&str, &str) -> Option<&'a ResultEntry>,
+    /// The name of the simple policy in the results (for example `paper-simple`).
+    pub simple: &'a str,
+    /// The name of the fault-tolerant policy in the results.
+    pub fault_tolerant: &'a str,
     /// Best training score (mean return of the best candidate in a generation) of the
     /// simple and the fault-tolerant policy, if trained in this run.
     pub best_training: [Option<f64>; 2],
@@ -163,7 +219,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
             reproduced: ours.map(|o| o.1),
         });
     };
-    let s_none = e("simple", "none");
+    let s_none = e(inp.simple, "none");
     push(
         "simple",
         "none",
@@ -205,7 +261,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
             )
         }),
     );
-    let f_none = e("fault-tolerant", "none");
+    let f_none = e(inp.fault_tolerant, "none");
     push(
         "fault-tolerant",
         "none",
@@ -232,7 +288,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
         "best generation score ≥ 158.375 × 0.8",
         inp.best_training[1].map(|b| (format!("best generation score {b:.2}"), b >= 0.8 * 158.375)),
     );
-    let s_front = e("simple", "front");
+    let s_front = e(inp.simple, "front");
     push(
         "simple",
         "front",
@@ -250,7 +306,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
         "front",
         "completes 50% of episodes; covers more area than simple",
         "survival ≥ 40% and mean coverage cells > simple's",
-        e("fault-tolerant", "front").zip(s_front).map(|(f, s)| {
+        e(inp.fault_tolerant, "front").zip(s_front).map(|(f, s)| {
             (
                 format!(
                     "{} survive, {:.1} cells (simple {:.1})",
@@ -262,7 +318,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
             )
         }),
     );
-    let s_sides = e("simple", "sides");
+    let s_sides = e(inp.simple, "sides");
     push(
         "simple",
         "sides",
@@ -285,7 +341,7 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
         "sides",
         "explores, more uniform coverage, more collisions than simple",
         "mean coverage cells > simple's and survival < simple's",
-        e("fault-tolerant", "sides").zip(s_sides).map(|(f, s)| {
+        e(inp.fault_tolerant, "sides").zip(s_sides).map(|(f, s)| {
             (
                 format!(
                     "{} survive, {:.1} cells (simple: {}, {:.1} cells)",
@@ -311,4 +367,74 @@ pub fn claims(inp: &ClaimInputs) -> Vec<Claim> {
         }),
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn claim(ours: &str, reproduced: Option<bool>) -> Claim {
+        Claim {
+            policy: "simple".into(),
+            fault: "none".into(),
+            reported: "> 80%".into(),
+            criterion: "survival ≥ 80%".into(),
+            ours: ours.into(),
+            reproduced,
+        }
+    }
+
+    #[test]
+    fn the_claim_table_has_one_verdict_per_preset_in_order() {
+        let rows = claim_table(&[
+            ("ftnav", vec![claim("90% survive", Some(true))]),
+            ("paper", vec![claim("78% survive", Some(false))]),
+        ]);
+        assert_eq!(rows.len(), 1);
+        let r = &rows[0];
+        assert_eq!((r.policy.as_str(), r.fault.as_str()), ("simple", "none"));
+        let got: Vec<(&str, &str, Option<bool>)> = r
+            .verdicts
+            .iter()
+            .map(|v| (v.preset.as_str(), v.ours.as_str(), v.reproduced))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("ftnav", "90% survive", Some(true)),
+                ("paper", "78% survive", Some(false))
+            ]
+        );
+        assert!(claim_table(&[]).is_empty());
+    }
+
+    #[test]
+    fn claims_look_up_the_presets_policy_names() {
+        use crate::results::ResultEntry;
+        // Boundaries: 80 % and 9 m are enough.
+        let entry = |policy: &str, fault: &str, survival: f64, median: f64| -> ResultEntry {
+            let mut e = crate::figures::testutil::entry(policy, fault, vec![0; 6], survival);
+            e.distance_m.median = median;
+            e
+        };
+        let entries = [
+            entry("paper-simple", "none", 0.8, 9.0),
+            entry("simple", "none", 0.79, 9.5),
+        ];
+        let find = |p: &str, f: &str| entries.iter().find(|e| e.policy == p && e.fault == f);
+        let verdict = |simple: &'static str| {
+            claims(&ClaimInputs {
+                entry: &find,
+                simple,
+                fault_tolerant: "fault-tolerant",
+                best_training: [None, None],
+                generations_per_hour: None,
+                threads: 2,
+            })[0]
+                .reproduced
+        };
+        assert_eq!(verdict("paper-simple"), Some(true));
+        assert_eq!(verdict("simple"), Some(false));
+        assert_eq!(verdict("absent"), None);
+    }
 }

@@ -1,6 +1,6 @@
 //! The `ftnav reproduce` report: its data (`results.json`), its figures and `report.html`.
 
-use crate::claims::{Claim, Comparison};
+use crate::claims::{ClaimRow, Comparison};
 use crate::figures::steps_histograms;
 use crate::figures::survival_bars;
 use crate::figures::{coverage_heatmaps, CoveragePanel};
@@ -67,6 +67,19 @@ pub struct TrainingRun {
     pub seconds: f64,
 }
 
+/// A training preset of the run and the names of its learned policies in the results.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PresetInfo {
+    /// The preset's name (`ftnav`, `paper`).
+    pub preset: String,
+    /// What it changes from the paper's configuration.
+    pub changes: String,
+    /// The name of its simple policy in the results.
+    pub simple: String,
+    /// The name of its fault-tolerant policy in the results.
+    pub fault_tolerant: String,
+}
+
 /// Results at one sensor-noise level.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NoiseLevel {
@@ -87,6 +100,8 @@ pub struct ReproduceData {
     pub settings: Settings,
     /// The simulator configuration of the maze experiments.
     pub sim: SimConfig,
+    /// The training presets compared, the default first.
+    pub presets: Vec<PresetInfo>,
     /// Where the learned policies came from.
     pub policies: Vec<PolicySource>,
     /// The paper's protocol in the test maze.
@@ -101,8 +116,8 @@ pub struct ReproduceData {
     pub noise: Vec<NoiseLevel>,
     /// Statistical comparisons of the paper's pairs.
     pub comparisons: Vec<Comparison>,
-    /// The claims table.
-    pub claims: Vec<Claim>,
+    /// The claims table, a verdict per preset.
+    pub claims: Vec<ClaimRow>,
     /// Training histories.
     pub training: Vec<TrainingRun>,
     /// Wall-clock seconds of the whole run.
@@ -155,11 +170,13 @@ fn entry_row(e: &ResultEntry) -> Vec<String> {
         format!("{:.2}", e.distance_m.median),
         format!("{:.2}–{:.2}", e.distance_m.q1, e.distance_m.q3),
         format!("{:.2}", e.coverage_cells.mean),
+        format!("{:.0}", e.map_cells.mean),
+        format!("{:.2}", e.net_displacement_m.median),
         format!("{:.1}", e.mean_return),
     ]
 }
 
-const ENTRY_HEADERS: [&str; 9] = [
+const ENTRY_HEADERS: [&str; 11] = [
     "policy",
     "fault",
     "survival",
@@ -168,6 +185,8 @@ const ENTRY_HEADERS: [&str; 9] = [
     "median distance (m)",
     "distance IQR (m)",
     "mean cells (8×4)",
+    "mean cells visited (80×40)",
+    "median net displacement (m)",
     "mean return",
 ];
 
@@ -241,6 +260,137 @@ fn find_entry<'a>(es: &'a [ResultEntry], policy: &str, fault: &str) -> Option<&'
     es.iter().find(|e| e.policy == policy && e.fault == fault)
 }
 
+/// One comparison figure: its title, file stem and (policy, fault) series.
+struct ComparisonSet {
+    title: String,
+    stem: &'static str,
+    series: Vec<(String, String)>,
+}
+
+/// The comparison figures, with every preset's learned policies side by side.
+fn comparison_sets(presets: &[PresetInfo]) -> Vec<ComparisonSet> {
+    let both = |fault: &str| -> Vec<(String, String)> {
+        presets
+            .iter()
+            .flat_map(|p| [p.simple.clone(), p.fault_tolerant.clone()])
+            .map(|policy| (policy, fault.to_string()))
+            .collect()
+    };
+    let with = |other: &str| -> Vec<(String, String)> {
+        presets
+            .iter()
+            .map(|p| p.simple.clone())
+            .chain([other.to_string()])
+            .map(|policy| (policy, "none".to_string()))
+            .collect()
+    };
+    let set = |title: &str, stem, series| ComparisonSet {
+        title: title.into(),
+        stem,
+        series,
+    };
+    vec![
+        set(
+            "Simple vs fault-tolerant, no faults",
+            "cmp_ft_none",
+            both("none"),
+        ),
+        set(
+            "Simple vs fault-tolerant, front sensor dead",
+            "cmp_front",
+            both("front"),
+        ),
+        set(
+            "Simple vs fault-tolerant, both side sensors dead",
+            "cmp_sides",
+            both("sides"),
+        ),
+        set(
+            "Learned vs Braitenberg, no faults",
+            "cmp_none",
+            with("braitenberg"),
+        ),
+        set(
+            "Learned vs the reactive controller, no faults",
+            "cmp_reactive",
+            with("reactive"),
+        ),
+    ]
+}
+
+/// Coverage maps, distance box plots and (where the episodes are alike) histograms of
+/// several results in one subsection.
+fn comparison_figures(
+    dir: &Path,
+    sub: &mut crate::html::Section,
+    world: &ftnav_sim::World,
+    title: &str,
+    stem: &str,
+    rs: &[&ScenarioResult],
+    es: &[&ResultEntry],
+) -> Result<(), ReportError> {
+    let labels: Vec<String> = rs
+        .iter()
+        .map(|r| format!("{} / {}", r.policy, r.scenario.name))
+        .collect();
+    let panels: Vec<CoveragePanel> = labels
+        .iter()
+        .zip(es)
+        .map(|(l, e)| CoveragePanel::paper(l, &e.coverage_map))
+        .collect();
+    let f = fig(
+        "comparison heatmap",
+        coverage_heatmaps(
+            dir,
+            &format!("{stem}_coverage"),
+            &format!("Coverage: {title}"),
+            world,
+            &panels,
+        ),
+    )?;
+    sub.figure(&f, "Coverage maps on one colour scale.");
+    let ds: Vec<Vec<f64>> = rs.iter().map(|r| episode_distances(r)).collect();
+    let series: Vec<(&str, &[f64])> = labels
+        .iter()
+        .map(String::as_str)
+        .zip(ds.iter().map(Vec::as_slice))
+        .collect();
+    let f = fig(
+        "comparison boxplot",
+        distance_boxplot(
+            dir,
+            &format!("{stem}_distance"),
+            &format!("Distance: {title}"),
+            &series,
+            true,
+        ),
+    )?;
+    sub.figure(&f, "Distance per episode.");
+    let h0 = &es[0].steps_survived.histogram;
+    let alike = es.iter().all(|e| {
+        let h = &e.steps_survived.histogram;
+        h.counts.len() == h0.counts.len() && h.bin_width == h0.bin_width
+    });
+    if alike {
+        let hs: Vec<(&str, &ResultEntry)> = labels
+            .iter()
+            .map(String::as_str)
+            .zip(es.iter().copied())
+            .collect();
+        let f = fig(
+            "comparison histogram",
+            steps_histograms(
+                dir,
+                &format!("{stem}_steps"),
+                &format!("Steps survived: {title}"),
+                &hs,
+            ),
+        )?;
+        sub.figure(&f, "Histograms of steps survived.");
+    }
+    Ok(())
+}
+
 /// Writes the figures into `out/figures` and `out/report.html`.
 ///
 /// `test` holds the raw test-maze results (per-episode values and trajectories) behind
@@ -281,27 +431,48 @@ pub fn write_report(
         }
     ));
 
+    // Presets.
+    let s = report.section("Training presets");
+    for p in &data.presets {
+        s.paragraph(format!(
+            "{} preset ({}, {}): {}",
+            p.preset, p.simple, p.fault_tolerant, p.changes
+        ));
+    }
+
     // Claims.
     let s = report.section("The paper's claims");
     s.paragraph(
-        "Each claim of the paper beside our figure, with the criterion we use to call it \
-         reproduced. Figures are from the test maze.",
+        "Each claim of the paper beside our figure with each preset's learned policies, \
+         with the criterion we use to call it reproduced. Figures are from the test maze.",
     );
-    let mut t = Table::new(["policy", "fault", "paper", "criterion", "ours", "verdict"]);
+    let mut headers = vec![
+        "policy".to_string(),
+        "fault".into(),
+        "paper".into(),
+        "criterion".into(),
+    ];
+    for p in &data.presets {
+        headers.push(format!("ours, {} preset", p.preset));
+        headers.push(format!("verdict, {} preset", p.preset));
+    }
+    let mut t = Table::new(headers);
     for c in &data.claims {
-        let verdict = match c.reproduced {
-            Some(true) => Cell::marked("reproduced", CellClass::Reproduced),
-            Some(false) => Cell::marked("not reproduced", CellClass::NotReproduced),
-            None => Cell::marked("not measured", CellClass::Partial),
-        };
-        t.row(vec![
+        let mut row = vec![
             Cell::new(c.policy.clone()),
             Cell::new(c.fault.clone()),
             Cell::new(c.reported.clone()),
             Cell::new(c.criterion.clone()),
-            Cell::new(c.ours.clone()),
-            verdict,
-        ])?;
+        ];
+        for v in &c.verdicts {
+            row.push(Cell::new(v.ours.clone()));
+            row.push(match v.reproduced {
+                Some(true) => Cell::marked("reproduced", CellClass::Reproduced),
+                Some(false) => Cell::marked("not reproduced", CellClass::NotReproduced),
+                None => Cell::marked("not measured", CellClass::Partial),
+            });
+        }
+        t.row(row)?;
     }
     s.table(t);
 
@@ -393,96 +564,20 @@ pub fn write_report(
         }
     }
 
-    // Side-by-side comparisons.
+    // Side-by-side comparisons, every preset's policies in one figure.
     let s = report.section("Comparisons");
-    for (title, stem, pairs) in [
-        (
-            "Simple vs fault-tolerant, front sensor dead",
-            "cmp_front",
-            [("simple", "front"), ("fault-tolerant", "front")],
-        ),
-        (
-            "Simple vs fault-tolerant, both side sensors dead",
-            "cmp_sides",
-            [("simple", "sides"), ("fault-tolerant", "sides")],
-        ),
-        (
-            "Learned vs Braitenberg, no faults",
-            "cmp_none",
-            [("simple", "none"), ("braitenberg", "none")],
-        ),
-        (
-            "Learned vs the reactive controller, no faults",
-            "cmp_reactive",
-            [("simple", "none"), ("reactive", "none")],
-        ),
-    ] {
-        let sub = s.subsection(title);
+    for set in comparison_sets(&data.presets) {
+        let sub = s.subsection(&set.title);
+        let pairs = &set.series;
         let rs: Vec<&ScenarioResult> = pairs.iter().filter_map(|(p, f)| find(test, p, f)).collect();
         let es: Vec<&ResultEntry> = pairs
             .iter()
             .filter_map(|(p, f)| find_entry(&data.results, p, f))
             .collect();
-        if rs.len() != 2 || es.len() != 2 {
+        if rs.len() != pairs.len() || es.len() != pairs.len() {
             continue;
         }
-        let labels: Vec<String> = rs
-            .iter()
-            .map(|r| format!("{} / {}", r.policy, r.scenario.name))
-            .collect();
-        let panels: Vec<CoveragePanel> = labels
-            .iter()
-            .zip(&es)
-            .map(|(l, e)| CoveragePanel::paper(l, &e.coverage_map))
-            .collect();
-        let f = fig(
-            "comparison heatmap",
-            coverage_heatmaps(
-                &dir,
-                &format!("{stem}_coverage"),
-                &format!("Coverage: {title}"),
-                world,
-                &panels,
-            ),
-        )?;
-        sub.figure(&f, "Coverage maps on one colour scale.");
-        let ds: Vec<Vec<f64>> = rs.iter().map(|r| episode_distances(r)).collect();
-        let series: Vec<(&str, &[f64])> = labels
-            .iter()
-            .map(String::as_str)
-            .zip(ds.iter().map(Vec::as_slice))
-            .collect();
-        let f = fig(
-            "comparison boxplot",
-            distance_boxplot(
-                &dir,
-                &format!("{stem}_distance"),
-                &format!("Distance: {title}"),
-                &series,
-                true,
-            ),
-        )?;
-        sub.figure(&f, "Distance per episode.");
-        if es[0].steps_survived.histogram.counts.len()
-            == es[1].steps_survived.histogram.counts.len()
-            && es[0].steps_survived.histogram.bin_width == es[1].steps_survived.histogram.bin_width
-        {
-            let hs: Vec<(&str, &ResultEntry)> = labels
-                .iter()
-                .map(String::as_str)
-                .zip(es.iter().copied())
-                .collect();
-            let f = fig(
-                "comparison histogram",
-                steps_histograms(
-                    &dir,
-                    &format!("{stem}_steps"),
-                    &format!("Steps survived: {title}"),
-                    &hs,
-                ),
-            )?;
-            sub.figure(&f, "Histograms of steps survived.");
-        }
+        comparison_figures(&dir, sub, world, &set.title, set.stem, &rs, &es)?;
     }
     let mut t = Table::new([
         "comparison",
@@ -519,28 +614,47 @@ pub fn write_report(
 
     // Training.
     let s = report.section("Training");
-    let runs: Vec<CurveRun> = data
-        .training
-        .iter()
-        .filter(|r| !r.history.is_empty())
-        .map(|r| CurveRun {
-            label: &r.policy,
-            history: &r.history,
-        })
-        .collect();
-    if !runs.is_empty() {
+    // One figure per preset: `training` for the default preset, `training_NAME` for others.
+    let per_preset = data.training.len() / data.presets.len().max(1);
+    for (i, p) in data.presets.iter().enumerate() {
+        let runs: Vec<CurveRun> = data
+            .training
+            .iter()
+            .skip(i * per_preset)
+            .take(per_preset)
+            .filter(|r| !r.history.is_empty())
+            .map(|r| CurveRun {
+                label: &r.policy,
+                history: &r.history,
+            })
+            .collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let stem = if i == 0 {
+            "training".to_string()
+        } else {
+            format!("training_{}", p.preset)
+        };
         let f = fig(
             "training",
             training_curves(
                 &dir,
-                "training",
-                "Training: best and mean candidate return per generation",
+                &stem,
+                &format!(
+                    "Training, {} preset: best and mean candidate return per generation",
+                    p.preset
+                ),
                 &runs,
             ),
         )?;
         s.figure(
             &f,
-            "CMA-ES training curves; the fine-tuning phase is shaded.",
+            format!(
+                "CMA-ES training curves of the {} preset (scores under its own training reward); \
+                 the fine-tuning phase is shaded.",
+                p.preset
+            ),
         );
     }
     let mut t = Table::new([
@@ -566,7 +680,7 @@ pub fn write_report(
     // Transfer.
     let s = report.section("Transfer experiments (arena, in simulation)");
     s.paragraph(
-        "The fault-tolerant policy with the front sensor dead, in the paper's 1.6 m × 2 m arena \
+        "The fault-tolerant policies with the front sensor dead, in the paper's 1.6 m × 2 m arena \
          for 90 s (13 steps of 7 s), from a fixed start facing along the long side: the empty \
          arena, and the same arena with a 0.2 m obstacle 0.5 m ahead of the start. Episodes \
          differ only in their noise.",
@@ -579,17 +693,27 @@ pub fn write_report(
             "arena_obstacle",
         ),
     ];
-    for ((r, e), (arena, stem)) in transfer.iter().zip(&data.transfer).zip(arenas) {
+    // The runs are in arena order, every policy within an arena.
+    let per_arena = transfer.len().div_ceil(arenas.len()).max(1);
+    for (i, (r, e)) in transfer.iter().zip(&data.transfer).enumerate() {
+        let Some((arena, stem)) = arenas.get(i / per_arena) else {
+            continue;
+        };
         if r.trajectories.is_empty() {
             continue;
         }
         let Ok(aw) = arena.build(&data.sim.maze, 0) else {
             continue;
         };
+        let stem = if r.policy == "fault-tolerant" {
+            format!("traj_{stem}")
+        } else {
+            format!("traj_{stem}_{}", r.policy)
+        };
         let f = trajectory_figure(
             &dir,
-            &format!("traj_{stem}"),
-            &format!("Arena ({stem}): fault-tolerant, front dead"),
+            &stem,
+            &format!("Arena ({}): {}, front dead", &stem[5..], r.policy),
             &aw,
             r,
             &TrajectoryStyle::default(),

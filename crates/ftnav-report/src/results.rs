@@ -82,6 +82,10 @@ pub struct ResultEntry {
     pub distance_m: Distribution,
     /// Cells of the 8 × 4 grid visited.
     pub coverage_cells: MeanMedian,
+    /// Distinct cells of the 80 × 40 map visited per episode (10 cm cells).
+    pub map_cells: MeanMedian,
+    /// Straight-line distance from start to end per episode, metres.
+    pub net_displacement_m: MeanMedian,
     /// Mean episode return.
     pub mean_return: f64,
     /// Entry counts on the 80 × 40 map over all episodes, row-major from the lower-left.
@@ -101,6 +105,8 @@ pub fn summarize_scenario(r: &ScenarioResult) -> ResultEntry {
     let steps = column(eps, |e| f64::from(e.steps_survived));
     let seconds = column(eps, |e| e.seconds_survived);
     let cells = column(eps, |e| f64::from(e.coverage_cells));
+    let map_cells = column(eps, |e| f64::from(e.map_cells));
+    let displacement = column(eps, |e| e.net_displacement);
     let dist = summarize(&column(eps, |e| e.distance));
     let mut maze_seeds: Vec<u64> = Vec::new();
     for e in eps {
@@ -144,20 +150,28 @@ pub fn summarize_scenario(r: &ScenarioResult) -> ResultEntry {
             mean: mean(&cells),
             median: median(&cells),
         },
+        map_cells: MeanMedian {
+            mean: mean(&map_cells),
+            median: median(&map_cells),
+        },
+        net_displacement_m: MeanMedian {
+            mean: mean(&displacement),
+            median: median(&displacement),
+        },
         mean_return: mean(&column(eps, |e| e.episode_return)),
         coverage_map: r.coverage_map.visits().to_vec(),
     }
 }
 
 /// The header of `episodes.csv`.
-pub const EPISODES_CSV_HEADER: &str = "policy,fault,maze_seed,episode,seed,start_x,start_y,start_theta,steps_survived,steps_total,collided,seconds_survived,distance_m,coverage_cells,return";
+pub const EPISODES_CSV_HEADER: &str = "policy,fault,maze_seed,episode,seed,start_x,start_y,start_theta,steps_survived,steps_total,collided,seconds_survived,distance_m,coverage_cells,map_cells,net_displacement_m,return";
 
 /// Appends the rows of one scenario to `episodes.csv` text.
 pub fn episodes_csv_rows(r: &ScenarioResult, out: &mut String) {
     for e in &r.episodes {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{}",
+            "{},{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{:.6},{}",
             r.policy,
             r.scenario.name,
             e.maze_seed,
@@ -172,6 +186,8 @@ pub fn episodes_csv_rows(r: &ScenarioResult, out: &mut String) {
             e.seconds_survived,
             e.distance,
             e.coverage_cells,
+            e.map_cells,
+            e.net_displacement,
             e.episode_return
         );
     }

@@ -31,6 +31,16 @@ pub fn load_sim_config(path: Option<&Path>) -> CliResult<SimConfig> {
     }
 }
 
+/// The simulator configuration: `base`, with the `--config` file read over it.
+pub fn load_sim_config_over(path: Option<&Path>, base: SimConfig) -> CliResult<SimConfig> {
+    match path {
+        None => Ok(base),
+        Some(p) => {
+            SimConfig::from_toml_file_over(p, &base).map_err(|e| input(format!("--config: {e}")))
+        }
+    }
+}
+
 /// A rayon pool with `threads` workers (default: all cores).
 pub fn thread_pool(threads: Option<u64>) -> CliResult<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();

@@ -5,25 +5,58 @@ use crate::error::{input, CliResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::PolicyFile;
 use ftnav_learn::policy::reactive::Reactive;
-use ftnav_learn::policy::Policy;
+use ftnav_learn::policy::{Named, Policy};
 use std::path::Path;
 
 /// The built-in policy names.
-pub const POLICY_NAMES: [&str; 4] = ["braitenberg", "reactive", "simple", "fault-tolerant"];
+pub const POLICY_NAMES: [&str; 6] = [
+    "braitenberg",
+    "reactive",
+    "simple",
+    "fault-tolerant",
+    "paper-simple",
+    "paper-fault-tolerant",
+];
 
-/// The shipped simple policy (`policies/simple.json`), embedded at build time.
-const SHIPPED_SIMPLE: &str = include_str!("../../../../policies/simple.json");
-/// The shipped fault-tolerant policy (`policies/fault-tolerant.json`).
-const SHIPPED_FAULT_TOLERANT: &str = include_str!("../../../../policies/fault-tolerant.json");
+/// The shipped learned policies (`policies/NAME.json`, embedded at build time) and their
+/// training histories (`policies/NAME.training.csv`): the default preset's `simple` and
+/// `fault-tolerant`, the paper preset's `paper-simple` and `paper-fault-tolerant`.
+const SHIPPED: [(&str, &str, &str); 4] = [
+    (
+        "simple",
+        include_str!("../../../../policies/simple.json"),
+        include_str!("../../../../policies/simple.training.csv"),
+    ),
+    (
+        "fault-tolerant",
+        include_str!("../../../../policies/fault-tolerant.json"),
+        include_str!("../../../../policies/fault-tolerant.training.csv"),
+    ),
+    (
+        "paper-simple",
+        include_str!("../../../../policies/paper-simple.json"),
+        include_str!("../../../../policies/paper-simple.training.csv"),
+    ),
+    (
+        "paper-fault-tolerant",
+        include_str!("../../../../policies/paper-fault-tolerant.json"),
+        include_str!("../../../../policies/paper-fault-tolerant.training.csv"),
+    ),
+];
 
 /// The shipped policy file of a learned policy name.
 pub fn shipped(name: &str) -> Option<PolicyFile> {
-    let (text, path) = match name {
-        "simple" => (SHIPPED_SIMPLE, "policies/simple.json"),
-        "fault-tolerant" => (SHIPPED_FAULT_TOLERANT, "policies/fault-tolerant.json"),
-        _ => return None,
-    };
-    Some(PolicyFile::from_json(text, path).expect("shipped policies are valid"))
+    let (_, text, _) = SHIPPED.iter().find(|(n, _, _)| *n == name)?;
+    let path = format!("policies/{name}.json");
+    Some(PolicyFile::from_json(text, &path).expect("shipped policies are valid"))
+}
+
+/// The shipped training history (`training.csv` text) of a learned policy name.
+pub fn shipped_training_csv(name: &str) -> Option<&'static str> {
+    SHIPPED
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, _, csv)| *csv)
 }
 
 /// Parses a comma-separated `--policy` list.
@@ -39,7 +72,7 @@ pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
         _ => {}
     }
     if let Some(file) = shipped(name) {
-        return Ok(file.policy());
+        return Ok(Box::new(Named::new(name, file.policy())));
     }
     if name.ends_with(".json") || Path::new(name).exists() {
         let file =
@@ -58,9 +91,17 @@ pub fn resolve_policy_file(name: &str) -> CliResult<(PolicyFile, String)> {
     if let Some(file) = shipped(name) {
         return Ok((file, format!("policies/{name}.json")));
     }
+    let learned = || {
+        SHIPPED
+            .iter()
+            .map(|(n, _, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if matches!(name, "braitenberg" | "reactive") {
         return Err(input(format!(
-            "--policy: `{name}` is not a learned policy; valid: simple, fault-tolerant, or a policy file (FILE.json)"
+            "--policy: `{name}` is not a learned policy; valid: {}, or a policy file (FILE.json)",
+            learned()
         )));
     }
     if name.ends_with(".json") || Path::new(name).exists() {
@@ -69,6 +110,7 @@ pub fn resolve_policy_file(name: &str) -> CliResult<(PolicyFile, String)> {
         return Ok((file, name.to_string()));
     }
     Err(input(format!(
-        "--policy: unknown policy `{name}`; valid: simple, fault-tolerant, or a policy file (FILE.json)"
+        "--policy: unknown policy `{name}`; valid: {}, or a policy file (FILE.json)",
+        learned()
     )))
 }

@@ -1,7 +1,7 @@
 //! `ftnav reproduce`: the paper's experiments end to end, with the HTML report.
 
 use super::eval::{eval_worlds, run_protocol};
-use super::policies::shipped;
+use super::policies::{shipped, shipped_training_csv};
 use super::train::{drive, resume_or_start, DriveOutcome};
 use super::{prepare_out_dir, thread_pool};
 use crate::cli::{ReproduceArgs, DEFAULT_TEST_MAZE_SEED};
@@ -11,11 +11,14 @@ use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::reactive::Reactive;
-use ftnav_learn::policy::Policy;
-use ftnav_learn::train::{GenerationRecord, TrainConfig, Trainer};
-use ftnav_report::claims::{claims, compare_metric, compare_survival, ClaimInputs, Comparison};
+use ftnav_learn::policy::{Named, Policy};
+use ftnav_learn::preset::Preset;
+use ftnav_learn::train::{GenerationRecord, TrainConfig, Trainer, Warmup};
+use ftnav_report::claims::{
+    claim_table, claims, compare_metric, compare_survival, Claim, ClaimInputs, Comparison,
+};
 use ftnav_report::report::{
-    write_report, NoiseLevel, PolicySource, ReproduceData, Settings, TrainingRun,
+    write_report, NoiseLevel, PolicySource, PresetInfo, ReproduceData, Settings, TrainingRun,
 };
 use ftnav_report::results::{summarize_scenario, ResultEntry};
 use ftnav_sim::env::SimConfig;
@@ -24,10 +27,6 @@ use ftnav_sim::world::arena::WorldSpec;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// The shipped training histories, for the training-curve figures of `--pretrained`.
-const SHIPPED_SIMPLE_CSV: &str = include_str!("../../../../policies/simple.training.csv");
-const SHIPPED_FT_CSV: &str = include_str!("../../../../policies/fault-tolerant.training.csv");
 
 /// The fault types of the robustness study (beyond the paper), on the front sensor.
 pub const ROBUSTNESS_FAULTS: [&str; 8] = [
@@ -101,8 +100,35 @@ pub fn parse_training_csv(text: &str) -> Vec<GenerationRecord> {
         .collect()
 }
 
-/// Trains (or resumes, or reuses) one policy in `dir`.
+/// The training settings of `preset` for `arch` in this run: the preset's, with the run's
+/// seed, and for a quick run a short training with a smaller validation.
+pub fn run_train_config(preset: Preset, arch: Architecture, s: &Settings) -> TrainConfig {
+    let full = preset.train_config(arch);
+    if !s.quick {
+        return TrainConfig {
+            seed: s.seed,
+            ..full
+        };
+    }
+    let scale = |g: u64| g * s.generations / full.generations.max(1);
+    TrainConfig {
+        generations: s.generations,
+        fine_tune_generations: s.fine_tune_generations,
+        seed: s.seed,
+        hall_of_fame: 16,
+        validation_episodes: 100,
+        restarts: 0,
+        warmup: full.warmup.clone().map(|w| Warmup {
+            generations: scale(w.generations),
+            ..w
+        }),
+        ..full
+    }
+}
+
+/// Trains (or resumes, or reuses) one policy of a preset in `dir`.
 fn train_policy(
+    preset: Preset,
     arch: Architecture,
     s: &Settings,
     dir: &Path,
@@ -111,30 +137,19 @@ fn train_policy(
 ) -> CliResult<(PolicyFile, TrainingRun)> {
     std::fs::create_dir_all(dir)
         .map_err(|e| input(format!("--out: cannot create {}: {e}", dir.display())))?;
-    let paper = TrainConfig::paper(arch);
-    let cfg = TrainConfig {
-        generations: s.generations,
-        fine_tune_generations: s.fine_tune_generations,
-        seed: s.seed,
-        // A quick run validates a smaller hall of fame on fewer episodes.
-        hall_of_fame: if s.quick { 16 } else { paper.hall_of_fame },
-        validation_episodes: if s.quick {
-            100
-        } else {
-            paper.validation_episodes
-        },
-        ..paper
-    };
+    let cfg = run_train_config(preset, arch, s);
+    let sim = preset.sim_config(arch);
     let trainer = resume_or_start(dir, || {
-        Trainer::new(cfg.clone(), SimConfig::default()).map_err(|e| input(e.to_string()))
+        Trainer::new(cfg.clone(), sim.clone()).map_err(|e| input(e.to_string()))
     })?;
-    if trainer.config() != &cfg {
+    if trainer.config() != &cfg || trainer.sim() != &sim {
         return Err(input(format!(
             "{} holds a run with other settings; remove it or choose another --out",
             dir.display()
         )));
     }
-    let (trainer, outcome) = drive(trainer, dir, pool, 25, None, arch.name(), quiet)?;
+    let name = preset.policy_name(arch);
+    let (trainer, outcome) = drive(trainer, dir, pool, 25, None, name, quiet)?;
     if outcome == DriveOutcome::Interrupted {
         eprintln!("interrupted; run the same command again to continue");
         return Err(CliError::Interrupted);
@@ -146,11 +161,90 @@ fn train_policy(
     Ok((
         file,
         TrainingRun {
-            policy: arch.name().into(),
+            policy: name.into(),
             history,
             seconds,
         },
     ))
+}
+
+/// A preset's two learned policies, trained in this run or shipped.
+struct PresetRun {
+    preset: Preset,
+    files: Vec<PolicyFile>,
+    training: Vec<TrainingRun>,
+}
+
+impl PresetRun {
+    fn info(&self) -> PresetInfo {
+        PresetInfo {
+            preset: self.preset.name().into(),
+            changes: self.preset.changes().into(),
+            simple: self.preset.policy_name(Architecture::Simple).into(),
+            fault_tolerant: self.preset.policy_name(Architecture::FaultTolerant).into(),
+        }
+    }
+
+    /// The policy of an architecture, under its preset's name.
+    fn policy(&self, arch: Architecture) -> Box<dyn Policy> {
+        let i = ARCHITECTURES.iter().position(|a| *a == arch).unwrap_or(0);
+        Box::new(Named::new(
+            self.preset.policy_name(arch),
+            self.files[i].policy(),
+        ))
+    }
+}
+
+/// The learned architectures, in the order of [`PresetRun`]'s vectors.
+const ARCHITECTURES: [Architecture; 2] = [Architecture::Simple, Architecture::FaultTolerant];
+
+/// Trains, or takes the shipped, policies of every preset.
+fn learned_policies(
+    args: &ReproduceArgs,
+    s: &Settings,
+    pool: &rayon::ThreadPool,
+) -> CliResult<(Vec<PresetRun>, Vec<PolicySource>)> {
+    let mut runs = Vec::new();
+    let mut sources = Vec::new();
+    let chosen: Vec<Preset> = args
+        .preset
+        .map_or(Preset::ALL.to_vec(), |p| vec![p.preset()]);
+    for preset in chosen {
+        let mut run = PresetRun {
+            preset,
+            files: Vec::new(),
+            training: Vec::new(),
+        };
+        for arch in ARCHITECTURES {
+            let name = preset.policy_name(arch);
+            let (file, training, source) = if args.pretrained {
+                let file = shipped(name).expect("shipped policies exist");
+                let history = parse_training_csv(shipped_training_csv(name).unwrap_or(""));
+                let seconds = history.iter().map(|r| r.seconds).sum();
+                let training = TrainingRun {
+                    policy: name.into(),
+                    history,
+                    seconds,
+                };
+                (file, training, format!("shipped policies/{name}.json"))
+            } else {
+                let dir = args.out.join("train").join(preset.name()).join(arch.name());
+                let (file, training) = train_policy(preset, arch, s, &dir, pool, args.quiet)?;
+                (file, training, format!("trained in {}", dir.display()))
+            };
+            sources.push(PolicySource {
+                policy: name.into(),
+                source,
+                validation_score: file.score,
+                generations: file.generation,
+                seed: file.seed,
+            });
+            run.files.push(file);
+            run.training.push(training);
+        }
+        runs.push(run);
+    }
+    Ok((runs, sources))
 }
 
 fn scenarios(names: &[&str]) -> Vec<FaultScenario> {
@@ -158,6 +252,33 @@ fn scenarios(names: &[&str]) -> Vec<FaultScenario> {
         .iter()
         .map(|n| FaultScenario::parse(n).expect("built-in scenario names parse"))
         .collect()
+}
+
+/// A statistical comparison: its title and the two (policy, fault) compared.
+struct Pair {
+    title: String,
+    a: (String, &'static str),
+    b: (String, &'static str),
+}
+
+/// The statistical comparisons, for every preset's policies.
+fn comparison_pairs(presets: &[PresetRun]) -> Vec<Pair> {
+    let mut out = Vec::new();
+    for p in presets {
+        let simple = p.preset.policy_name(Architecture::Simple);
+        let ft = p.preset.policy_name(Architecture::FaultTolerant);
+        let pair = |a: &str, fa, b: &str, fb, what: &str| Pair {
+            title: format!("{a} vs {b}, {what}"),
+            a: (a.to_string(), fa),
+            b: (b.to_string(), fb),
+        };
+        out.push(pair(simple, "none", "braitenberg", "none", "no faults"));
+        out.push(pair(simple, "none", "reactive", "none", "no faults"));
+        out.push(pair(ft, "none", simple, "none", "no faults"));
+        out.push(pair(ft, "front", simple, "front", "front dead"));
+        out.push(pair(ft, "sides", simple, "sides", "both sides dead"));
+    }
+    out
 }
 
 /// Runs `ftnav reproduce`.
@@ -168,46 +289,15 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     let pool = thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
 
-    // 1. The learned policies.
-    let mut training = Vec::new();
-    let mut sources = Vec::new();
-    let mut files = Vec::new();
-    for arch in [Architecture::Simple, Architecture::FaultTolerant] {
-        let (file, run, source) = if args.pretrained {
-            let file = shipped(arch.name()).expect("shipped policies exist");
-            let csv = match arch {
-                Architecture::Simple => SHIPPED_SIMPLE_CSV,
-                Architecture::FaultTolerant => SHIPPED_FT_CSV,
-            };
-            let history = parse_training_csv(csv);
-            let seconds = history.iter().map(|r| r.seconds).sum();
-            let run = TrainingRun {
-                policy: arch.name().into(),
-                history,
-                seconds,
-            };
-            (file, run, format!("shipped policies/{}.json", arch.name()))
-        } else {
-            let dir = args.out.join("train").join(arch.name());
-            let (file, run) = train_policy(arch, &s, &dir, &pool, args.quiet)?;
-            (file, run, format!("trained in {}", dir.display()))
-        };
-        sources.push(PolicySource {
-            policy: arch.name().into(),
-            source,
-            validation_score: file.score,
-            generations: file.generation,
-            seed: file.seed,
-        });
-        training.push(run);
-        files.push(file);
+    // 1. The learned policies of every preset.
+    let (presets, sources) = learned_policies(args, &s, &pool)?;
+    let mut policies: Vec<Box<dyn Policy>> = vec![Box::new(Braitenberg::default())];
+    for p in &presets {
+        for arch in ARCHITECTURES {
+            policies.push(p.policy(arch));
+        }
     }
-    let policies: Vec<Box<dyn Policy>> = vec![
-        Box::new(Braitenberg::default()),
-        files[0].policy(),
-        files[1].policy(),
-        Box::new(Reactive::default()),
-    ];
+    policies.push(Box::new(Reactive::default()));
 
     // 2. The paper's protocol: every policy in the seven masks, test and held-out mazes.
     let sim = SimConfig::default();
@@ -222,7 +312,10 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         pool.install(|| run_protocol(&policies, &masks, &sim, &protocol, &worlds, args.quiet))?;
 
     // 3. Transfer to the real arena, in simulation: fault-tolerant, front dead, 90 s.
-    let ft_policy = [files[1].policy()];
+    let ft_policy: Vec<Box<dyn Policy>> = presets
+        .iter()
+        .map(|p| p.policy(Architecture::FaultTolerant))
+        .collect();
     let front = scenarios(&["front"]);
     let transfer_protocol = EvalProtocol {
         episodes: s.transfer_episodes,
@@ -304,59 +397,46 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     };
     let test_entries: Vec<ResultEntry> = test.iter().map(summarize_scenario).collect();
     let mut comparisons: Vec<Comparison> = Vec::new();
-    for (title, (pa, fa), (pb, fb)) in [
-        (
-            "simple vs Braitenberg, no faults",
-            ("simple", "none"),
-            ("braitenberg", "none"),
-        ),
-        (
-            "simple vs reactive, no faults",
-            ("simple", "none"),
-            ("reactive", "none"),
-        ),
-        (
-            "fault-tolerant vs simple, no faults",
-            ("fault-tolerant", "none"),
-            ("simple", "none"),
-        ),
-        (
-            "fault-tolerant vs simple, front dead",
-            ("fault-tolerant", "front"),
-            ("simple", "front"),
-        ),
-        (
-            "fault-tolerant vs simple, both sides dead",
-            ("fault-tolerant", "sides"),
-            ("simple", "sides"),
-        ),
-    ] {
-        let (Some(ia), Some(ib)) = (find(&test, pa, fa), find(&test, pb, fb)) else {
+    for Pair { title, a, b } in comparison_pairs(&presets) {
+        let (Some(ia), Some(ib)) = (find(&test, &a.0, a.1), find(&test, &b.0, b.1)) else {
             continue;
         };
         comparisons.push(compare_survival(
-            title,
+            &title,
             &test[ia],
             &test_entries[ia],
             &test[ib],
             &test_entries[ib],
         ));
         for m in ["distance_m", "coverage_cells"] {
-            comparisons.push(compare_metric(title, &test[ia], &test[ib], m, s.seed));
+            comparisons.push(compare_metric(&title, &test[ia], &test[ib], m, s.seed));
         }
     }
-    let simple_hours = training[0].seconds / 3600.0;
     let entry_of = |p: &str, f: &str| test_entries.iter().find(|e| e.policy == p && e.fault == f);
-    let claim_rows = claims(&ClaimInputs {
-        entry: &entry_of,
-        best_training: [
-            training[0].history.iter().map(|r| r.best).reduce(f64::max),
-            training[1].history.iter().map(|r| r.best).reduce(f64::max),
-        ],
-        generations_per_hour: (simple_hours > 0.0)
-            .then(|| training[0].history.len() as f64 / simple_hours),
-        threads,
-    });
+    let per_preset: Vec<(&str, Vec<Claim>)> = presets
+        .iter()
+        .map(|p| {
+            let best = |i: usize| {
+                p.training[i]
+                    .history
+                    .iter()
+                    .map(|r| r.best)
+                    .reduce(f64::max)
+            };
+            let simple_hours = p.training[0].seconds / 3600.0;
+            let claims = claims(&ClaimInputs {
+                entry: &entry_of,
+                simple: p.preset.policy_name(Architecture::Simple),
+                fault_tolerant: p.preset.policy_name(Architecture::FaultTolerant),
+                best_training: [best(0), best(1)],
+                generations_per_hour: (simple_hours > 0.0)
+                    .then(|| p.training[0].history.len() as f64 / simple_hours),
+                threads,
+            });
+            (p.preset.name(), claims)
+        })
+        .collect();
+    let claim_rows = claim_table(&per_preset);
 
     // 6. Files.
     let data = ReproduceData {
@@ -364,6 +444,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         command_line: std::env::args().collect(),
         settings: s,
         sim: sim.clone(),
+        presets: presets.iter().map(PresetRun::info).collect(),
         policies: sources,
         results: test_entries,
         held_out_results: held.iter().map(summarize_scenario).collect(),
@@ -372,7 +453,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         noise,
         comparisons,
         claims: claim_rows,
-        training,
+        training: presets.into_iter().flat_map(|p| p.training).collect(),
         seconds: started.elapsed().as_secs_f64(),
         threads,
     };
@@ -383,10 +464,10 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         let reproduced = data
             .claims
             .iter()
-            .filter(|c| c.reproduced == Some(true))
+            .filter(|c| c.verdicts.first().and_then(|v| v.reproduced) == Some(true))
             .count();
         eprintln!(
-            "{reproduced} of {} claims reproduced; wrote {} in {:.0} s",
+            "{reproduced} of {} claims reproduced with the default preset; wrote {} in {:.0} s",
             data.claims.len(),
             args.out.join("report.html").display(),
             started.elapsed().as_secs_f64()

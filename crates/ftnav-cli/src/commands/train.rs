@@ -1,14 +1,14 @@
 //! `ftnav train`: CMA-ES training with checkpoints and resume.
 
 use super::eval::parse_faults;
-use super::{load_sim_config, prepare_out_dir, thread_pool};
-use crate::cli::{ArchitectureArg, OptimizerArg, SearchScalingArg, TrainArgs};
+use super::{load_sim_config_over, prepare_out_dir, thread_pool};
+use crate::cli::{ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, TrainArgs};
 use crate::error::{input, CliError, CliResult};
 use crate::output::{write_atomic, write_json};
 use crate::progress;
 use ftnav_learn::cmaes::Mode;
 use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
-use ftnav_learn::train::{SearchScaling, TrainConfig, Trainer};
+use ftnav_learn::train::{FaultSampling, SearchScaling, Trainer, Warmup};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -105,27 +105,66 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
         Some(ArchitectureArg::FaultTolerant) => Architecture::FaultTolerant,
         None => return Err(input("--policy is required (simple or fault-tolerant)")),
     };
-    let sim = load_sim_config(args.config.as_deref())?;
-    let mut cfg = TrainConfig::paper(arch);
-    cfg.generations = args.generations;
-    cfg.fine_tune_generations = args.fine_tune;
+    let preset = args.preset.preset();
+    let sim = load_sim_config_over(args.config.as_deref(), preset.sim_config(arch))?;
+    let mut cfg = preset.train_config(arch);
     cfg.seed = args.seed;
-    cfg.optimizer = match args.optimizer {
-        OptimizerArg::Sep => Mode::Separable,
-        OptimizerArg::Full => Mode::Full,
-    };
+    if let Some(n) = args.generations {
+        cfg.generations = n;
+    }
+    if let Some(n) = args.fine_tune {
+        cfg.fine_tune_generations = n;
+    }
+    if let Some(o) = args.optimizer {
+        cfg.optimizer = match o {
+            OptimizerArg::Sep => Mode::Separable,
+            OptimizerArg::Full => Mode::Full,
+        };
+    }
+    let gain = args.search_gain.unwrap_or(match cfg.search_scaling {
+        SearchScaling::FanIn { gain } => gain,
+        SearchScaling::Uniform => 2.0,
+    });
     cfg.search_scaling = match args.search_scaling {
-        SearchScalingArg::Uniform => SearchScaling::Uniform,
-        SearchScalingArg::FanIn => SearchScaling::FanIn {
-            gain: args.search_gain,
+        Some(SearchScalingArg::Uniform) => SearchScaling::Uniform,
+        Some(SearchScalingArg::FanIn) => SearchScaling::FanIn { gain },
+        None => match cfg.search_scaling {
+            SearchScaling::FanIn { .. } => SearchScaling::FanIn { gain },
+            uniform => uniform,
         },
     };
-    cfg.mirrored_sampling = !args.independent_sampling;
-    if let Some(list) = &args.faults {
-        cfg.faults = parse_faults(list)?
+    if args.independent_sampling {
+        cfg.mirrored_sampling = false;
+    }
+    let uniform = |list: &str| -> CliResult<Vec<(String, f64)>> {
+        Ok(parse_faults(list)?
             .into_iter()
             .map(|s| (s.name, 1.0))
-            .collect();
+            .collect())
+    };
+    if let Some(list) = &args.faults {
+        cfg.faults = uniform(list)?;
+    }
+    if let Some(sampling) = args.fault_sampling {
+        cfg.fault_sampling = match sampling {
+            FaultSamplingArg::Independent => FaultSampling::Independent,
+            FaultSamplingArg::Stratified => FaultSampling::Stratified,
+        };
+    }
+    if let Some(generations) = args.warmup {
+        cfg.warmup = Some(Warmup {
+            generations,
+            faults: uniform(args.warmup_faults.as_deref().unwrap_or("none"))?,
+        });
+    }
+    if let Some(n) = args.restarts {
+        cfg.restarts = n;
+    }
+    if let Some(n) = args.episodes_per_candidate {
+        cfg.episodes_per_candidate = n as usize;
+    }
+    if let Some(n) = args.population {
+        cfg.population = n as usize;
     }
     prepare_out_dir(out)?;
     Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))

@@ -48,6 +48,53 @@ pub trait Policy: Send + Sync {
     fn clone_box(&self) -> Box<dyn Policy>;
 }
 
+/// A policy under another name (for example the paper preset's `paper-simple`), in every
+/// other respect the policy it wraps.
+pub struct Named {
+    name: String,
+    inner: Box<dyn Policy>,
+}
+
+impl Named {
+    /// `inner` called `name`.
+    pub fn new(name: impl Into<String>, inner: Box<dyn Policy>) -> Self {
+        Named {
+            name: name.into(),
+            inner,
+        }
+    }
+}
+
+impl Policy for Named {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn step_seconds(&self) -> f64 {
+        self.inner.step_seconds()
+    }
+
+    fn steps_per_episode(&self) -> u32 {
+        self.inner.steps_per_episode()
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn act(&mut self, observation: &Observation) -> WheelCommand {
+        self.inner.act(observation)
+    }
+
+    fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
+        self.inner.run_step(env, observation)
+    }
+
+    fn clone_box(&self) -> Box<dyn Policy> {
+        Box::new(Named::new(self.name.clone(), self.inner.clone_box()))
+    }
+}
+
 impl Clone for Box<dyn Policy> {
     fn clone(&self) -> Self {
         self.clone_box()

@@ -57,6 +57,14 @@ pub fn entry(policy: &str, fault: &str, counts: Vec<u64>, survival: f64) -> Resu
             mean: 9.0,
             median: 9.0,
         },
+        map_cells: MeanMedian {
+            mean: 120.0,
+            median: 110.0,
+        },
+        net_displacement_m: MeanMedian {
+            mean: 2.0,
+            median: 1.5,
+        },
         mean_return: 100.0,
         coverage_map,
     }

@@ -1,0 +1,171 @@
+//! Training presets: the paper's configuration, and ftnav's own under which the learned
+//! policies do the paper's task.
+//!
+//! A preset fixes, per architecture, the training settings ([`TrainConfig`]) and the
+//! simulator configuration training runs in ([`SimConfig`], which holds the reward).
+//! Evaluation always uses the default simulator and SPEC §5's reward, whatever preset a
+//! policy was trained with, so the presets are compared on the same footing.
+//!
+//! - [`Preset::Paper`]: SPEC §5's reward and §7's training settings.
+//! - [`Preset::Ftnav`] (the default): what it changes, and why, is in
+//!   [`Preset::changes`] and `docs/DECISIONS.md`. The robot, the sensors and their noise,
+//!   the networks and their inputs, the fault model and the evaluation protocol are those
+//!   of the paper.
+
+use crate::policy::file::Architecture;
+use crate::train::{FaultSampling, TrainConfig, Warmup};
+use ftnav_sim::env::SimConfig;
+use serde::{Deserialize, Serialize};
+
+/// A named training configuration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// ftnav's configuration, under which both learned policies do the task (default).
+    #[default]
+    Ftnav,
+    /// The paper's configuration: SPEC §5's reward and §7's training settings.
+    Paper,
+}
+
+impl Preset {
+    /// Every preset, the default first.
+    pub const ALL: [Preset; 2] = [Preset::Ftnav, Preset::Paper];
+
+    /// The name on the command line and in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Ftnav => "ftnav",
+            Preset::Paper => "paper",
+        }
+    }
+
+    /// The preset of a name.
+    pub fn parse(name: &str) -> Option<Preset> {
+        Preset::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The name of the preset's shipped policy of an architecture: `simple` and
+    /// `fault-tolerant` for the default preset, `paper-simple` and `paper-fault-tolerant`
+    /// for the paper's.
+    pub fn policy_name(self, architecture: Architecture) -> &'static str {
+        match (self, architecture) {
+            (Preset::Ftnav, Architecture::Simple) => "simple",
+            (Preset::Ftnav, Architecture::FaultTolerant) => "fault-tolerant",
+            (Preset::Paper, Architecture::Simple) => "paper-simple",
+            (Preset::Paper, Architecture::FaultTolerant) => "paper-fault-tolerant",
+        }
+    }
+
+    /// The training settings of an architecture (seed 1).
+    pub fn train_config(self, architecture: Architecture) -> TrainConfig {
+        let paper = TrainConfig::paper(architecture);
+        match (self, architecture) {
+            (Preset::Paper, _) => paper,
+            // Four independent main-phase runs of 16 episodes per candidate; the best by
+            // validation is fine-tuned.
+            (Preset::Ftnav, Architecture::Simple) => TrainConfig {
+                restarts: 3,
+                episodes_per_candidate: 16,
+                ..paper
+            },
+            // A curriculum: 1000 generations without faults, then 1000 on the seven masks,
+            // each mask in its share of every generation.
+            (Preset::Ftnav, Architecture::FaultTolerant) => TrainConfig {
+                generations: 2000,
+                warmup: Some(Warmup {
+                    generations: 1000,
+                    faults: vec![("none".to_string(), 1.0)],
+                }),
+                fault_sampling: FaultSampling::Stratified,
+                ..paper
+            },
+        }
+    }
+
+    /// The simulator configuration training runs in (the reward lives here).
+    pub fn sim_config(self, architecture: Architecture) -> SimConfig {
+        let mut sim = SimConfig::default();
+        if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
+            sim.reward.collision_penalty = 200.0;
+            sim.reward.new_map_cell_reward = 1.0;
+        }
+        sim
+    }
+
+    /// What the preset changes from the paper's configuration, in one paragraph.
+    pub fn changes(self) -> &'static str {
+        match self {
+            Preset::Paper => {
+                "The paper's configuration: SPEC §5's reward; CMA-ES with population 16 and \
+                 8 episodes per candidate, 1000 generations and 200 of fine-tuning; the \
+                 fault-tolerant policy trains on the seven masks drawn uniformly per episode."
+            }
+            Preset::Ftnav => {
+                "ftnav's configuration. Robot, sensors, noise, networks, inputs, faults and \
+                 evaluation are the paper's; training changes. Simple policy: a collision \
+                 costs 200 and each 10 cm cell of the 80 × 40 map first entered earns 1 (under \
+                 SPEC's reward a collision costs only the rewards it forfeits and driving fast \
+                 is paid only through earlier coverage, so training settles on a slow, risky \
+                 style), and four independent runs of 16 episodes per candidate, the best by \
+                 validation fine-tuned. Fault-tolerant policy: SPEC's reward, but a \
+                 curriculum — 1000 generations without faults, then 1000 on the seven masks, \
+                 every mask in its share of each generation — because trained on the masks \
+                 from the first generation it settles on circling in place, which is safe \
+                 in every mask."
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_preset_is_the_paper_configuration() {
+        for arch in [Architecture::Simple, Architecture::FaultTolerant] {
+            assert_eq!(Preset::Paper.train_config(arch), TrainConfig::paper(arch));
+            assert_eq!(Preset::Paper.sim_config(arch), SimConfig::default());
+        }
+    }
+
+    #[test]
+    fn names_round_trip_and_policy_names_are_distinct() {
+        let mut names = Vec::new();
+        for p in Preset::ALL {
+            assert_eq!(Preset::parse(p.name()), Some(p));
+            for arch in [Architecture::Simple, Architecture::FaultTolerant] {
+                names.push(p.policy_name(arch));
+            }
+        }
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 4);
+        assert_eq!(Preset::parse("Paper"), None);
+        assert_eq!(Preset::default(), Preset::Ftnav);
+    }
+
+    #[test]
+    fn every_preset_is_a_valid_configuration() {
+        for p in Preset::ALL {
+            for arch in [Architecture::Simple, Architecture::FaultTolerant] {
+                p.sim_config(arch).validate().unwrap();
+                crate::train::Trainer::new(
+                    TrainConfig {
+                        generations: 1,
+                        fine_tune_generations: 0,
+                        population: 2,
+                        episodes_per_candidate: 1,
+                        validation_episodes: 1,
+                        hall_of_fame: 1,
+                        restarts: 0,
+                        ..p.train_config(arch)
+                    },
+                    p.sim_config(arch),
+                )
+                .unwrap();
+            }
+        }
+    }
+}
