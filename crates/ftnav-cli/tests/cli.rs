@@ -517,29 +517,37 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
     }
 }
 
+/// Trains one generation of the simple policy with `extra` flags in a fresh folder and
+/// returns the `config` object of its policy.json (`train` and `sim`).
+fn one_generation_config(name: &str, extra: &[&str]) -> serde_json::Value {
+    let dir = tmp(name);
+    let mut args = vec![
+        "train",
+        "--policy",
+        "simple",
+        "--generations",
+        "1",
+        "--fine-tune",
+        "0",
+        "--restarts",
+        "0",
+        "--episodes-per-candidate",
+        "2",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    let o = ftnav(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("policy.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["config"].clone()
+}
+
 #[test]
 fn training_options_of_the_optimiser_reach_the_policy_file() {
-    let train = |name: &str, extra: &[&str]| -> serde_json::Value {
-        let dir = tmp(name);
-        let mut args = vec![
-            "train",
-            "--policy",
-            "simple",
-            "--generations",
-            "1",
-            "--fine-tune",
-            "0",
-            "--quiet",
-            "--out",
-            dir.to_str().unwrap(),
-        ];
-        args.extend(extra);
-        let o = ftnav(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let text = std::fs::read_to_string(dir.join("policy.json")).unwrap();
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        v["config"]["train"].clone()
-    };
+    let train = |name: &str, extra: &[&str]| one_generation_config(name, extra)["train"].clone();
     let defaults = train("opt-defaults", &[]);
     assert_eq!(defaults["search_scaling"]["kind"], "fan-in");
     assert_eq!(defaults["search_scaling"]["gain"], 2.0);
@@ -655,31 +663,7 @@ fn export_bad_input_is_one_line_exit_2_and_writes_nothing() {
 
 #[test]
 fn train_starts_from_the_preset_and_flags_and_config_files_override_it() {
-    let train = |name: &str, extra: &[&str]| -> serde_json::Value {
-        let dir = tmp(name);
-        let mut args = vec![
-            "train",
-            "--policy",
-            "simple",
-            "--generations",
-            "1",
-            "--fine-tune",
-            "0",
-            "--restarts",
-            "0",
-            "--episodes-per-candidate",
-            "2",
-            "--quiet",
-            "--out",
-            dir.to_str().unwrap(),
-        ];
-        args.extend(extra);
-        let o = ftnav(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let text = std::fs::read_to_string(dir.join("policy.json")).unwrap();
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        v["config"].clone()
-    };
+    let train = one_generation_config;
     let paper = train("preset-paper", &["--preset", "paper"]);
     let ftnav_default = train("preset-ftnav", &[]);
     assert_eq!(paper["sim"]["reward"]["collision_penalty"], 0.0);
