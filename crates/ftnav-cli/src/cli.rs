@@ -187,7 +187,8 @@ pub enum ArchitectureArg {
 /// A training preset (see docs/DECISIONS.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum PresetArg {
-    /// ftnav's configuration, under which both learned policies do the task (default).
+    /// ftnav's configuration, which trains the learned policies to explore while avoiding
+    /// walls (default).
     Ftnav,
     /// The paper's configuration: SPEC §5's reward and §7's training settings.
     Paper,

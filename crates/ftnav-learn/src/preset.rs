@@ -1,5 +1,5 @@
-//! Training presets: the paper's configuration, and ftnav's own under which the learned
-//! policies do the paper's task.
+//! Training presets: the paper's configuration, and ftnav's own, which trains the learned
+//! policies to explore while avoiding walls (how far they get is in `docs/RESULTS.md`).
 //!
 //! A preset fixes, per architecture, the training settings ([`TrainConfig`]) and the
 //! simulator configuration training runs in ([`SimConfig`], which holds the reward).
@@ -21,7 +21,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Preset {
-    /// ftnav's configuration, under which both learned policies do the task (default).
+    /// ftnav's configuration, which trains the learned policies to explore while avoiding
+    /// walls (default).
     #[default]
     Ftnav,
     /// The paper's configuration: SPEC §5's reward and §7's training settings.
