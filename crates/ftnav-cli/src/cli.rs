@@ -28,7 +28,8 @@ pub enum Command {
     /// bit-identical for any thread count. Writes DIR/results.json, DIR/episodes.csv and
     /// DIR/trajectories.json.
     Eval(EvalArgs),
-    /// Train a learned policy with CMA-ES (the paper's settings by default).
+    /// Train a learned policy with CMA-ES under a training preset (`ftnav` by default, or
+    /// `paper`, the paper's settings).
     ///
     /// Writes DIR/policy.json, DIR/training.csv and, every few generations, an atomic
     /// DIR/checkpoint.json; `ftnav train --resume DIR` continues an interrupted run and ends
