@@ -160,7 +160,7 @@ fn run_episode(
     index: u32,
     protocol: &EvalProtocol,
     scenario: &FaultScenario,
-    record_map: bool,
+    keep_map: bool,
     record_trajectory: bool,
 ) -> Result<EpisodeOutput, EnvError> {
     let env = &mut w.env;
@@ -220,7 +220,7 @@ fn run_episode(
     });
     Ok(EpisodeOutput {
         record,
-        map: record_map.then(|| env.coverage_map().cloned()).flatten(),
+        map: keep_map.then(|| env.coverage_map().cloned()).flatten(),
         trajectory,
     })
 }

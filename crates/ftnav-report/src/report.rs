@@ -695,8 +695,10 @@ pub fn write_report(
     ];
     // The runs are in arena order, every policy within an arena.
     let per_arena = transfer.len().div_ceil(arenas.len()).max(1);
+    // The default preset's policy keeps the plain file names (`traj_arena`).
+    let default_ft = data.presets.first().map(|p| p.fault_tolerant.as_str());
     for (i, (r, e)) in transfer.iter().zip(&data.transfer).enumerate() {
-        let Some((arena, stem)) = arenas.get(i / per_arena) else {
+        let Some((arena, name)) = arenas.get(i / per_arena) else {
             continue;
         };
         if r.trajectories.is_empty() {
@@ -705,15 +707,15 @@ pub fn write_report(
         let Ok(aw) = arena.build(&data.sim.maze, 0) else {
             continue;
         };
-        let stem = if r.policy == "fault-tolerant" {
-            format!("traj_{stem}")
+        let stem = if default_ft == Some(r.policy.as_str()) {
+            format!("traj_{name}")
         } else {
-            format!("traj_{stem}_{}", r.policy)
+            format!("traj_{name}_{}", r.policy)
         };
         let f = trajectory_figure(
             &dir,
             &stem,
-            &format!("Arena ({}): {}, front dead", &stem[5..], r.policy),
+            &format!("Arena ({name}): {}, front dead", r.policy),
             &aw,
             r,
             &TrajectoryStyle::default(),
