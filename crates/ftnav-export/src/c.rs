@@ -153,8 +153,6 @@ fn header_text(p: &PolicySummary) -> String {
             .to_string(),
         Architecture::FaultTolerant => format!(
             "typedef struct {{\n\
-             \x20   float prev_o[3];            /* the previous normalised reading, for d_o */\n\
-             \x20   uint8_t has_prev;           /* 0 until the first reading after ftnav_reset() */\n\
              \x20   uint8_t phase;              /* the next call: 0 = call 1, ..., 3 = call 4 */\n\
              \x20   float fused[{state}];              /* fused state of the previous policy step */\n\
              \x20   float fusion_acc[{fh}];          /* the fusion's first layer, summed reading by reading */\n\
@@ -325,23 +323,31 @@ static uint8_t input_kind(float x)
     return IN_OTHER;
 }
 
-/* tanh(|x|) for |x| < TANH_RANGE: the cubic of x's interval of 1/TANH_STEPS, in the
-   position t in [0, 1) within it; +-1 beyond; NaN stays NaN. */
+/* tanh(x): +-1 for |x| >= TANH_RANGE, x itself for |x| < 2^-12 (where tanh(x) rounds to
+   x), else the cubic of |x|'s interval of 1/TANH_STEPS in the position t in [0, 1)
+   within it, with x's sign; NaN stays NaN. TANH_STEPS |x| is formed by adding
+   log2(TANH_STEPS) to the exponent (exact), and the comparisons are on the bits. */
 static float table_tanh(float x)
 {
     uint32_t u, sign;
-    float a, r;
+    float r;
     memcpy(&u, &x, sizeof u);
     sign = u & 0x80000000ul;
     u &= 0x7fffffff;
-    memcpy(&a, &u, sizeof a);
-    if (!(a < (float)TANH_RANGE)) {
-        r = a == a ? 1.0f : a;
+    if (u >= TANH_RANGE_BITS) {
+        if (u > 0x7f800000ul) return x; /* NaN */
+        r = 1.0f;
+    } else if (u < TANH_SMALL_BITS) {
+        return x;
     } else {
-        float v = a * (float)TANH_STEPS;
-        uint8_t i = (uint8_t)v;
-        float t = v - (float)i;
-        const float *c = TANH_TABLE[i];
+        float v, t;
+        uint8_t i;
+        const float *c;
+        u += (uint32_t)TANH_LOG2_STEPS << 23;
+        memcpy(&v, &u, sizeof v);
+        i = (uint8_t)v;
+        t = v - (float)i; /* exact */
+        c = TANH_TABLE[i];
         r = FTNAV_RD(c) + t * (FTNAV_RD(c + 1) + t * (FTNAV_RD(c + 2) + t * FTNAV_RD(c + 3)));
     }
     memcpy(&u, &r, sizeof u);
@@ -427,8 +433,8 @@ static int16_t to_wheel(float y, float *margin)
     return (int16_t)t;
 }
 
-/* o = range / max range (clamped) and its change since the previous reading. */
-static void normalise(ftnav_state *s, const ftnav_observation *obs, float *o, float *d)
+/* o = range / max range, the range clamped to [0, max range]; right, front, left. */
+static void range_inputs(const ftnav_observation *obs, float *o)
 {
     uint8_t i;
     for (i = 0; i < 3; ++i) {
@@ -436,10 +442,7 @@ static void normalise(ftnav_state *s, const ftnav_observation *obs, float *o, fl
         if (!(r >= 0.0f)) r = 0.0f;
         if (r > FTNAV_MAX_RANGE_M) r = FTNAV_MAX_RANGE_M;
         o[i] = r / FTNAV_MAX_RANGE_M;
-        d[i] = s->has_prev ? o[i] - s->prev_o[i] : 0.0f;
-        s->prev_o[i] = o[i];
     }
-    s->has_prev = 1;
 }
 "#;
 
@@ -485,7 +488,13 @@ fn simple_step(out: &mut String, nets: &[Vec<Layer>]) {
          void ftnav_step(ftnav_state *s, const ftnav_observation *obs, ftnav_command *out)\n\
          {{\n\
          \x20   float x[8], a[{w}], b[{w}], m0, m1;\n\
-         \x20   normalise(s, obs, x, x + 3);\n\
+         \x20   uint8_t i;\n\
+         \x20   range_inputs(obs, x);\n\
+         \x20   for (i = 0; i < 3; ++i) {{\n\
+         \x20       x[3 + i] = s->has_prev ? x[i] - s->prev_o[i] : 0.0f;\n\
+         \x20       s->prev_o[i] = x[i];\n\
+         \x20   }}\n\
+         \x20   s->has_prev = 1;\n\
          \x20   x[6] = obs->encoders[0] / (float)FTNAV_MAX_COMMAND;\n\
          \x20   x[7] = obs->encoders[1] / (float)FTNAV_MAX_COMMAND;"
     );
@@ -502,6 +511,134 @@ fn simple_step(out: &mut String, nets: &[Vec<Layer>]) {
     );
 }
 
+/// Inputs of one reading in the generated fusion layer: o (3, right, front, left), sin θ,
+/// cos θ and the two encoder speeds in motor units.
+const FOLDED_INPUTS: usize = 7;
+/// The working masks of three sensors (ξ as bits: right 1, front 2, left 4).
+const MASKS: usize = 8;
+
+/// The fusion's first layer as the generated code computes it (see [`fault_tolerant_step`]):
+/// per reading k, the weights of o_k (with the ∇o weights folded in), sin θ, cos θ and the
+/// raw encoder speeds (the 1/50 folded in); the weights of the reference reading o_0; and
+/// per reading and working mask the constant part (ξ's weights, and for k = 0 the bias).
+/// Every value is computed in f64 from the policy's weights and rounded once to float.
+struct FoldedFusion {
+    /// `[k][unit][7]`, flattened.
+    reading: Vec<f64>,
+    /// `[unit][3]`: −(∇o weights of reading 1), for o_0.
+    reference: Vec<f64>,
+    /// `[k][mask][unit]`, flattened.
+    constant: Vec<f64>,
+}
+
+/// Folds the first fusion layer (39 inputs: per reading ξ1..3, o1..3, ∇o1..3, sin θ,
+/// cos θ, vl, vr). Its sum is linear, so with ∇o_k = o_k − o_{k−1}:
+/// Σ_k (w_o,k · o_k + w_∇,k · ∇o_k) = −w_∇,1 · o_0 + Σ_k (w_o,k + w_∇,k − w_∇,k+1) · o_k
+/// (w_∇,4 = 0); ξ is 0 or 1, so its part is one constant per reading and mask.
+fn fold_fusion(layer: &Layer, weights: &[f64]) -> FoldedFusion {
+    let (n_in, n_out) = (layer.inputs, layer.outputs);
+    let w = |unit: usize, k: usize, value: usize| {
+        weights[layer.offset + unit * n_in + k * READING_VALUES + value]
+    };
+    let bias = |unit: usize| weights[layer.offset + n_in * n_out + unit];
+    // Offsets of a reading's values: ξ 0..3, o 3..6, ∇o 6..9, sin 9, cos 10, vl 11, vr 12.
+    let (xi, o, d, sin, cos, vl, vr) = (0, 3, 6, 9, 10, 11, 12);
+    let mut reading = Vec::with_capacity(READINGS * n_out * FOLDED_INPUTS);
+    for k in 0..READINGS {
+        for unit in 0..n_out {
+            for i in 0..3 {
+                let next = if k + 1 < READINGS {
+                    w(unit, k + 1, d + i)
+                } else {
+                    0.0
+                };
+                reading.push(w(unit, k, o + i) + w(unit, k, d + i) - next);
+            }
+            reading.push(w(unit, k, sin));
+            reading.push(w(unit, k, cos));
+            reading.push(w(unit, k, vl) / MAX_COMMAND);
+            reading.push(w(unit, k, vr) / MAX_COMMAND);
+        }
+    }
+    let reference = (0..n_out)
+        .flat_map(|unit| (0..3).map(move |i| -w(unit, 0, d + i)))
+        .collect();
+    let mut constant = Vec::with_capacity(READINGS * MASKS * n_out);
+    for k in 0..READINGS {
+        for mask in 0..MASKS {
+            for unit in 0..n_out {
+                let mut c = if k == 0 { bias(unit) } else { 0.0 };
+                for i in (0..3).filter(|i| mask >> i & 1 == 1) {
+                    c += w(unit, k, xi + i);
+                }
+                constant.push(c);
+            }
+        }
+    }
+    FoldedFusion {
+        reading,
+        reference,
+        constant,
+    }
+}
+
+/// One flat `float` array in program memory.
+fn rom_array(out: &mut String, comment: &str, name: &str, values: &[f64], per_line: usize) {
+    let _ = writeln!(out, "/* {comment} */");
+    let _ = writeln!(
+        out,
+        "static const float {name}[{}] FTNAV_ROM = {{",
+        values.len()
+    );
+    for chunk in values.chunks(per_line) {
+        let line: Vec<String> = chunk.iter().map(|&v| c_float(v)).collect();
+        let _ = writeln!(out, "    {},", line.join(", "));
+    }
+    out.push_str("};\n\n");
+}
+
+/// The arrays of the folded first fusion layer.
+fn fusion_arrays(out: &mut String, layer: &Layer, weights: &[f64]) {
+    let f = fold_fusion(layer, weights);
+    let (n, h) = (&layer.name, layer.outputs);
+    rom_array(
+        out,
+        &format!(
+            "{n}: {} -> {h}, tanh, folded. Per reading k and unit: the weights of o (right, \
+             front, left; the d_o weights folded in), sin, cos, and the encoder speeds in \
+             motor units",
+            layer.inputs
+        ),
+        &format!("{n}_reading_w"),
+        &f.reading,
+        FOLDED_INPUTS,
+    );
+    rom_array(
+        out,
+        &format!("{n}: per unit, the weights of the reference reading o_0 (right, front, left)"),
+        &format!("{n}_reference_w"),
+        &f.reference,
+        3,
+    );
+    rom_array(
+        out,
+        &format!(
+            "{n}: per reading k and working mask (right 1, front 2, left 4) the sum of the \
+             working sensors' xi weights for each unit; for k = 0 plus the bias"
+        ),
+        &format!("{n}_constant"),
+        &f.constant,
+        8,
+    );
+}
+
+/// The fault-tolerant policy's state machine.
+///
+/// The fusion's first layer is folded ([`fold_fusion`]): call 1 starts its sums with the
+/// reference reading o_0, calls 2–4 each add their reading's constant (bias and ξ by
+/// working mask) and 7 products; ∇o is never formed. This changes the order and rounding
+/// of the float sum (not its value in exact arithmetic): 192 multiply-adds and 288
+/// additions fewer per policy step.
 fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
     let w = widest(nets);
     let actions: Vec<String> = MOVEMENT_ACTIONS
@@ -516,12 +653,10 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          void ftnav_reset(ftnav_state *s)\n\
          {{\n\
          \x20   uint8_t i;\n\
-         \x20   for (i = 0; i < 3; ++i) s->prev_o[i] = 0.0f;\n\
          \x20   for (i = 0; i < {state}; ++i) s->fused[i] = 0.0f;\n\
          \x20   for (i = 0; i < {fh}; ++i) s->fusion_acc[i] = 0.0f;\n\
          \x20   for (i = 0; i < {pc}; ++i) s->perception[i] = 0;\n\
          \x20   for (i = 0; i < {rd}; ++i) s->perception_margin[i] = 0.0f;\n\
-         \x20   s->has_prev = 0;\n\
          \x20   s->phase = 0;\n\
          }}\n\
          \n\
@@ -553,13 +688,11 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   uint8_t i, arg = 0;",
         rd = READINGS,
     );
-    let f0 = &nets[0][0];
     let f1 = &nets[0][1];
     let _ = writeln!(
         out,
-        "    finish({f0}_b, s->fusion_acc, {h}, a, 1);\n\
+        "    for (i = 0; i < {h}; ++i) a[i] = table_tanh(s->fusion_acc[i]);\n\
          \x20   dense({f1}_w, {f1}_b, a, {h}, {o}, b, 1);",
-        f0 = f0.name,
         f1 = f1.name,
         h = f1.inputs,
         o = f1.outputs,
@@ -588,26 +721,30 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \n\
          void ftnav_step(ftnav_state *s, const ftnav_observation *obs, ftnav_command *out)\n\
          {{\n\
-         \x20   float o[3], d[3];\n\
-         \x20   normalise(s, obs, o, d);\n\
+         \x20   float r[{fi}];\n\
+         \x20   uint8_t i;\n\
+         \x20   range_inputs(obs, r);\n\
          \x20   if (s->phase == 0) {{\n\
-         \x20       uint8_t i;\n\
+         \x20       /* The reference reading o_0 (the first reading's d_o is o_1 - o_0). */\n\
          \x20       for (i = 0; i < {fh}; ++i) s->fusion_acc[i] = 0.0f;\n\
+         \x20       mac({f0}_reference_w, 3, r, 3, {fh}, s->fusion_acc);\n\
          \x20       perceive(s);\n\
          \x20   }} else {{\n\
-         \x20       float r[{rv}];\n\
-         \x20       uint8_t i;\n\
+         \x20       /* Reading k's part of the fusion's first layer: its constant, then o, sin,\n\
+         \x20          cos and the encoder speeds. */\n\
+         \x20       uint8_t mask = 0;\n\
+         \x20       const float *c;\n\
          \x20       for (i = 0; i < 3; ++i) {{\n\
-         \x20           r[i] = obs->working[i] ? 1.0f : 0.0f;\n\
-         \x20           r[3 + i] = o[i];\n\
-         \x20           r[6 + i] = d[i];\n\
+         \x20           if (obs->working[i]) mask |= (uint8_t)(1u << i);\n\
          \x20       }}\n\
-         \x20       r[9] = sinf(obs->compass);\n\
-         \x20       r[10] = cosf(obs->compass);\n\
-         \x20       r[11] = obs->encoders[0] / (float)FTNAV_MAX_COMMAND;\n\
-         \x20       r[12] = obs->encoders[1] / (float)FTNAV_MAX_COMMAND;\n\
-         \x20       /* This reading's part of the fusion's first layer, in input order. */\n\
-         \x20       mac({f0}_w + (s->phase - 1) * {rv}, {fin}, r, {rv}, {fh}, s->fusion_acc);\n\
+         \x20       c = {f0}_constant + ((uint16_t)(s->phase - 1) * {masks} + mask) * {fh};\n\
+         \x20       for (i = 0; i < {fh}; ++i) s->fusion_acc[i] += FTNAV_RD(c + i);\n\
+         \x20       r[3] = sinf(obs->compass);\n\
+         \x20       r[4] = cosf(obs->compass);\n\
+         \x20       r[5] = obs->encoders[0];\n\
+         \x20       r[6] = obs->encoders[1];\n\
+         \x20       mac({f0}_reading_w + (uint16_t)(s->phase - 1) * {per_reading}, {fi}, r, {fi}, {fh},\n\
+         \x20           s->fusion_acc);\n\
          \x20   }}\n\
          \x20   if (s->phase < {rd}) {{\n\
          \x20       out->left = s->perception[2 * s->phase];\n\
@@ -627,10 +764,11 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20       s->phase = 0;\n\
          \x20   }}\n\
          }}",
-        rv = READING_VALUES,
+        fi = FOLDED_INPUTS,
+        masks = MASKS,
+        per_reading = FUSION_LAYERS[1] * FOLDED_INPUTS,
         rd = READINGS,
         f0 = nets[0][0].name,
-        fin = READINGS * READING_VALUES,
         fh = FUSION_LAYERS[1],
         per = ms(PERCEPTION_SECONDS),
         mov = ms(MOVE_SECONDS),
@@ -642,13 +780,19 @@ fn tanh_table(widest_input: usize) -> String {
     let mut s = format!(
         "#define WIDEST_INPUT {widest_input}\n\
          #define TANH_STEPS {steps}\n\
+         #define TANH_LOG2_STEPS {log2_steps}\n\
          #define TANH_RANGE {range}\n\
+         #define TANH_RANGE_BITS 0x{range_bits:08x}ul /* the bits of (float)TANH_RANGE */\n\
+         #define TANH_SMALL_BITS 0x{small_bits:08x}ul /* the bits of 2^-12 */\n\
          \n\
          /* tanh on [i / TANH_STEPS, (i + 1) / TANH_STEPS): c0 + t (c1 + t (c2 + t c3)), the\n\
          \x20  cubic through tanh at the interval's four Chebyshev nodes (stands in for tanhf). */\n\
          static const float TANH_TABLE[{n}][4] FTNAV_ROM = {{\n",
         steps = tanh::STEPS_PER_UNIT,
+        log2_steps = tanh::STEPS_PER_UNIT.trailing_zeros(),
         range = tanh::RANGE,
+        range_bits = (tanh::RANGE as f32).to_bits(),
+        small_bits = tanh::SMALL.to_bits(),
         n = tanh::RANGE * tanh::STEPS_PER_UNIT,
     );
     for c in tanh::table() {
@@ -667,9 +811,15 @@ pub fn source(p: &PolicySummary) -> String {
     let widest_input = nets.iter().flatten().map(|l| l.inputs).max().unwrap_or(1);
     s.push_str(&COMMON.replace("@TANH_TABLE@", &tanh_table(widest_input)));
     s.push('\n');
-    for l in nets.iter().flatten() {
-        layer_arrays(&mut s, l, &p.weights);
-        s.push('\n');
+    for (n, net) in nets.iter().enumerate() {
+        for (l, layer) in net.iter().enumerate() {
+            if p.architecture == Architecture::FaultTolerant && n == 0 && l == 0 {
+                fusion_arrays(&mut s, layer, &p.weights);
+            } else {
+                layer_arrays(&mut s, layer, &p.weights);
+                s.push('\n');
+            }
+        }
     }
     match p.architecture {
         Architecture::Simple => simple_step(&mut s, &nets),

@@ -9,9 +9,14 @@
 //! `tanhf` on the compiled C, is reported by the export checks and in docs/RESULTS.md.
 
 /// Table intervals per unit of x (the interval width is its inverse, exact in binary).
+/// A power of two: the generated code forms STEPS_PER_UNIT · |x| by adding its log2 to the
+/// exponent.
 pub const STEPS_PER_UNIT: usize = 16;
 /// |x| from which tanh is ±1.
 pub const RANGE: usize = 10;
+
+/// Below this |x| (2^-12) tanh(x) rounds to x in `float`, and the generated code returns x.
+pub const SMALL: f32 = 1.0 / 4096.0;
 
 /// The cubic of every interval, `[c0, c1, c2, c3]` with tanh((i + t) / 16) ≈
 /// c0 + t (c1 + t (c2 + t c3)).
@@ -60,6 +65,8 @@ pub fn eval_f32(table: &[[f64; 4]], x: f32) -> f32 {
         a
     } else if a >= RANGE as f32 {
         1.0
+    } else if a < SMALL {
+        a
     } else {
         let u = a * STEPS_PER_UNIT as f32;
         let i = u as usize;
