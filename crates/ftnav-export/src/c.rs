@@ -356,9 +356,11 @@ static float table_tanh(float x)
     return r;
 }
 
-/* acc[o] += sum_j w[o * stride + j] x[j] for j < n, in order of j, for o < n_out. */
+/* For o < n_out: acc[o] = (start + sum_j w[o * stride + j] x[j]) summed in order of j < n,
+   where start is acc[o] + pre[o] (pre in ROM, if not NULL) or, with fresh set, nothing
+   (the first product is not added to 0, which gives the same value). */
 static void mac(const float *w, uint8_t stride, const float *x, uint8_t n, uint8_t n_out,
-                float *acc)
+                float *acc, uint8_t fresh, const float *pre)
 {
     uint8_t kind[WIDEST_INPUT];
     uint8_t o, j, special = 0;
@@ -366,18 +368,31 @@ static void mac(const float *w, uint8_t stride, const float *x, uint8_t n, uint8
         kind[j] = input_kind(x[j]);
         special |= (uint8_t)(kind[j] != IN_OTHER);
     }
-    for (o = 0; o < n_out; ++o) {
-        const float *row = w + (uint16_t)o * stride;
-        float a = acc[o];
+    for (o = 0; o < n_out; ++o, w += stride) {
+        const float *wj = w, *xj = x;
+        uint8_t left = n;
+        float a = 0.0f;
+        if (!fresh) {
+            a = acc[o];
+            if (pre) a += FTNAV_RD(pre + o);
+        }
         if (!special) {
-            for (j = 0; j < n; ++j) a += FTNAV_RD(row + j) * x[j];
+            if (fresh) {
+                a = FTNAV_RD(wj) * *xj;
+                ++wj;
+                ++xj;
+                --left;
+            }
+            for (; left; --left, ++wj, ++xj) a += FTNAV_RD(wj) * *xj;
         } else {
-            for (j = 0; j < n; ++j) {
-                switch (kind[j]) {
-                case IN_OTHER: a += FTNAV_RD(row + j) * x[j]; break;
-                case IN_ONE: a += FTNAV_RD(row + j); break;
-                case IN_MINUS_ONE: a -= FTNAV_RD(row + j); break;
-                default: break;
+            const uint8_t *kj = kind;
+            for (; left; --left, ++wj, ++xj, ++kj) {
+                if (*kj == IN_OTHER) {
+                    a += FTNAV_RD(wj) * *xj;
+                } else if (*kj == IN_ONE) {
+                    a += FTNAV_RD(wj);
+                } else if (*kj == IN_MINUS_ONE) {
+                    a -= FTNAV_RD(wj);
                 }
             }
         }
@@ -399,9 +414,7 @@ static void finish(const float *b, float *acc, uint8_t n_out, float *y, uint8_t 
 static void dense(const float *w, const float *b, const float *x, uint8_t n_in,
                   uint8_t n_out, float *y, uint8_t use_tanh)
 {
-    uint8_t o;
-    for (o = 0; o < n_out; ++o) y[o] = 0.0f;
-    mac(w, n_in, x, n_in, n_out, y);
+    mac(w, n_in, x, n_in, n_out, y, 1, NULL);
     finish(b, y, n_out, y, use_tanh);
 }
 
@@ -726,25 +739,23 @@ fn fault_tolerant_step(out: &mut String, nets: &[Vec<Layer>]) {
          \x20   range_inputs(obs, r);\n\
          \x20   if (s->phase == 0) {{\n\
          \x20       /* The reference reading o_0 (the first reading's d_o is o_1 - o_0). */\n\
-         \x20       for (i = 0; i < {fh}; ++i) s->fusion_acc[i] = 0.0f;\n\
-         \x20       mac({f0}_reference_w, 3, r, 3, {fh}, s->fusion_acc);\n\
+         \x20       mac({f0}_reference_w, 3, r, 3, {fh}, s->fusion_acc, 1, NULL);\n\
          \x20       perceive(s);\n\
          \x20   }} else {{\n\
-         \x20       /* Reading k's part of the fusion's first layer: its constant, then o, sin,\n\
-         \x20          cos and the encoder speeds. */\n\
+         \x20       /* Reading k's part of the fusion's first layer: its constant (by working\n\
+         \x20          mask), then o, sin, cos and the encoder speeds. */\n\
          \x20       uint8_t mask = 0;\n\
          \x20       const float *c;\n\
          \x20       for (i = 0; i < 3; ++i) {{\n\
          \x20           if (obs->working[i]) mask |= (uint8_t)(1u << i);\n\
          \x20       }}\n\
          \x20       c = {f0}_constant + ((uint16_t)(s->phase - 1) * {masks} + mask) * {fh};\n\
-         \x20       for (i = 0; i < {fh}; ++i) s->fusion_acc[i] += FTNAV_RD(c + i);\n\
          \x20       r[3] = sinf(obs->compass);\n\
          \x20       r[4] = cosf(obs->compass);\n\
          \x20       r[5] = obs->encoders[0];\n\
          \x20       r[6] = obs->encoders[1];\n\
          \x20       mac({f0}_reading_w + (uint16_t)(s->phase - 1) * {per_reading}, {fi}, r, {fi}, {fh},\n\
-         \x20           s->fusion_acc);\n\
+         \x20           s->fusion_acc, 0, c);\n\
          \x20   }}\n\
          \x20   if (s->phase < {rd}) {{\n\
          \x20       out->left = s->perception[2 * s->phase];\n\
