@@ -4,9 +4,9 @@
 //!   with a static state fits 30 KB of flash and 1.5 KB of static RAM (`avr-size`);
 //! - a test firmware runs a few hundred recorded observations in simavr (ATmega328P at
 //!   16 MHz), prints the commands over the emulated UART, and they match the host build of
-//!   the same C; Timer1 counts the cycles of every call: every call takes at most 50 ms
-//!   at 16 MHz, and whether a full policy step (perception, fusion and movement networks)
-//!   does is reported (the test holds it within 60 ms);
+//!   the same C; Timer1 counts the cycles of every call: a full policy step (one call of
+//!   the simple policy; perception, fusion and movement networks, four calls, of the
+//!   fault-tolerant one) takes at most 50 ms at 16 MHz on every recorded step;
 //! - the Arduino sketch compiles for the ATmega328P against a minimal stand-in of the
 //!   Arduino core (`tests/arduino-shim/`).
 //!
@@ -190,28 +190,12 @@ fn the_emulated_atmega328p_gives_the_host_commands_in_time() {
             fw_size.flash,
             fw_size.static_ram,
         ));
-        report(&format!(
-            "avr run {}: the {} ms bar for a full policy step is {} (worst step {:.2} ms)",
+        assert!(
+            max_step <= MAX_STEP_CYCLES,
+            "{}: a policy step takes {max_step} cycles = {:.2} ms, above the {} ms bar",
             path.display(),
+            ms(max_step as f64),
             1000 * MAX_STEP_CYCLES / F_CPU,
-            if max_step <= MAX_STEP_CYCLES {
-                "met"
-            } else {
-                "NOT met"
-            },
-            ms(max_step as f64)
-        ));
-        // Every call fits the bar (the robot waits for one call at a time), and a whole
-        // step stays within 20 % of it.
-        assert!(
-            max_call <= MAX_STEP_CYCLES,
-            "{}: a call takes {max_call} cycles",
-            path.display()
-        );
-        assert!(
-            max_step <= MAX_STEP_CYCLES * 6 / 5,
-            "{}: a policy step takes {max_step} cycles",
-            path.display()
         );
         assert!(max_step > 0);
         let _ = std::fs::remove_dir_all(&dir);

@@ -155,7 +155,7 @@ fn closed_loop_the_c_drives_the_simulator_like_the_rust_policy() {
 }
 
 #[test]
-fn the_generated_tanh_is_within_2e_7_of_tanh() {
+fn the_generated_tanh_is_within_4e_7_of_tanh() {
     let path = workspace_root().join("policies/simple.json");
     let file = PolicyFile::load(&path).unwrap();
     let dir = scratch_dir("tanh");
@@ -180,7 +180,7 @@ fn the_generated_tanh_is_within_2e_7_of_tanh() {
         n + 1
     ));
     let _ = std::fs::remove_dir_all(&dir);
-    assert!(vs_tanh < 2e-7, "{vs_tanh:e}");
+    assert!(vs_tanh < 4e-7, "{vs_tanh:e}");
     assert_eq!(
         table.call(0.0),
         0.0f32.tanh().abs().min(table.call(0.0).abs())

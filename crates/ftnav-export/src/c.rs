@@ -172,8 +172,8 @@ fn header_text(p: &PolicySummary) -> String {
          \n\
          /*\n\
          * The {arch} policy as dependency-free C99: no malloc, no writable globals, no libm\n\
-         * beyond sinf and cosf (tanh is a table of cubics within 2e-7 of tanh, three times\n\
-         * faster than avr-libc's tanhf). Arithmetic is float (ftnav computes in double: a\n\
+         * beyond sinf and cosf (tanh is a table of quadratics within 4e-7 of tanh, four\n\
+         * times faster than avr-libc's tanhf). Arithmetic is float (ftnav computes in double: a\n\
          * command can differ only where ftnav's value lies within about 1e-4 of a rounding\n\
          * or arg-max boundary; the command's margin says how close it was). On AVR the\n\
          * weights and the tanh table live in program memory (PROGMEM).\n\
@@ -323,10 +323,11 @@ static uint8_t input_kind(float x)
     return IN_OTHER;
 }
 
-/* tanh(x): +-1 for |x| >= TANH_RANGE, x itself for |x| < 2^-12 (where tanh(x) rounds to
-   x), else the cubic of |x|'s interval of 1/TANH_STEPS in the position t in [0, 1)
-   within it, with x's sign; NaN stays NaN. TANH_STEPS |x| is formed by adding
-   log2(TANH_STEPS) to the exponent (exact), and the comparisons are on the bits. */
+/* tanh(x): +-1 for |x| >= TANH_RANGE; |x| - |x|^3 / 3 for |x| < 1 / TANH_STEPS (the next
+   term of the series is below 5e-9 there); else the quadratic of |x|'s interval of
+   1 / TANH_STEPS in the position t in [0, 1) within it; with x's sign; NaN stays NaN.
+   TANH_STEPS |x| is formed by adding log2(TANH_STEPS) to the exponent (exact), and the
+   comparisons are on the bits. */
 static float table_tanh(float x)
 {
     uint32_t u, sign;
@@ -337,18 +338,19 @@ static float table_tanh(float x)
     if (u >= TANH_RANGE_BITS) {
         if (u > 0x7f800000ul) return x; /* NaN */
         r = 1.0f;
-    } else if (u < TANH_SMALL_BITS) {
-        return x;
+    } else if (u < TANH_FIRST_BITS) {
+        memcpy(&r, &u, sizeof r);
+        r = r - r * (r * r) * (1.0f / 3.0f);
     } else {
         float v, t;
-        uint8_t i;
+        uint16_t i;
         const float *c;
         u += (uint32_t)TANH_LOG2_STEPS << 23;
         memcpy(&v, &u, sizeof v);
-        i = (uint8_t)v;
+        i = (uint16_t)v;
         t = v - (float)i; /* exact */
         c = TANH_TABLE[i];
-        r = FTNAV_RD(c) + t * (FTNAV_RD(c + 1) + t * (FTNAV_RD(c + 2) + t * FTNAV_RD(c + 3)));
+        r = FTNAV_RD(c) + t * (FTNAV_RD(c + 1) + t * FTNAV_RD(c + 2));
     }
     memcpy(&u, &r, sizeof u);
     u |= sign;
@@ -794,17 +796,18 @@ fn tanh_table(widest_input: usize) -> String {
          #define TANH_LOG2_STEPS {log2_steps}\n\
          #define TANH_RANGE {range}\n\
          #define TANH_RANGE_BITS 0x{range_bits:08x}ul /* the bits of (float)TANH_RANGE */\n\
-         #define TANH_SMALL_BITS 0x{small_bits:08x}ul /* the bits of 2^-12 */\n\
+         #define TANH_FIRST_BITS 0x{first_bits:08x}ul /* the bits of 1.0f / TANH_STEPS */\n\
          \n\
-         /* tanh on [i / TANH_STEPS, (i + 1) / TANH_STEPS): c0 + t (c1 + t (c2 + t c3)), the\n\
-         \x20  cubic through tanh at the interval's four Chebyshev nodes (stands in for tanhf). */\n\
-         static const float TANH_TABLE[{n}][4] FTNAV_ROM = {{\n",
+         /* tanh on [i / TANH_STEPS, (i + 1) / TANH_STEPS): c0 + t (c1 + t c2), the quadratic\n\
+         \x20  through tanh at the interval's three Chebyshev nodes (stands in for tanhf). */\n\
+         static const float TANH_TABLE[{n}][{k}] FTNAV_ROM = {{\n",
         steps = tanh::STEPS_PER_UNIT,
         log2_steps = tanh::STEPS_PER_UNIT.trailing_zeros(),
         range = tanh::RANGE,
         range_bits = (tanh::RANGE as f32).to_bits(),
-        small_bits = tanh::SMALL.to_bits(),
+        first_bits = tanh::FIRST.to_bits(),
         n = tanh::RANGE * tanh::STEPS_PER_UNIT,
+        k = tanh::COEFFICIENTS,
     );
     for c in tanh::table() {
         let line: Vec<String> = c.iter().map(|&v| c_float(v)).collect();

@@ -9,7 +9,7 @@
 //! | [`c`] | the C target: `ftnav_policy.h` and `ftnav_policy.c` |
 //! | [`arduino`] | the Arduino target: the C files plus the `ftnav_robot.ino` sketch |
 //! | [`literal`] | C float literals and the weights' fingerprint |
-//! | [`tanh`] | the table of cubics that stands in for `tanhf` |
+//! | [`tanh`] | the table of quadratics that stands in for `tanhf` |
 //!
 //! Generation is deterministic: the same policy file gives byte-identical files.
 
