@@ -135,8 +135,10 @@ fn header_text(p: &PolicySummary) -> String {
              *   call 4  perception reading 3: the fusion network maps the three readings\n\
              *           to a new state, the movement network picks one of 8 actions;\n\
              *           returns it (FTNAV_MOVE, {mov} ms).\n\
-             * Calls 2-4 each add their reading's part of the fusion's first layer (the sum\n\
-             * runs in the same order as in one pass), so the work is spread over the step.\n\
+             * Call 1 starts the fusion's first layer with the reference reading and calls\n\
+             * 2-4 each add their reading's part, so the work is spread over the step (the\n\
+             * layer is folded: d_o's weights are merged into o's, xi's and the bias into\n\
+             * one constant per reading and working mask).\n\
              * Only readings 1-3 enter the fusion network; the reading of call 1 is the\n\
              * reference of the first reading's change (d_o). The compass and working mask\n\
              * are used by calls 2-4.\n",
@@ -172,8 +174,8 @@ fn header_text(p: &PolicySummary) -> String {
          \n\
          /*\n\
          * The {arch} policy as dependency-free C99: no malloc, no writable globals, no libm\n\
-         * beyond sinf and cosf (tanh is a table of quadratics within 4e-7 of tanh, four\n\
-         * times faster than avr-libc's tanhf). Arithmetic is float (ftnav computes in double: a\n\
+         * beyond sinf and cosf (tanh is a table of quadratics within 4e-7 of tanh, over\n\
+         * three times faster than avr-libc's tanhf). Arithmetic is float (ftnav computes in double: a\n\
          * command can differ only where ftnav's value lies within about 1e-4 of a rounding\n\
          * or arg-max boundary; the command's margin says how close it was). On AVR the\n\
          * weights and the tanh table live in program memory (PROGMEM).\n\
@@ -856,6 +858,62 @@ mod tests {
                 at += l.inputs * l.outputs + l.outputs;
             }
             assert_eq!(at, arch.parameter_count());
+        }
+    }
+
+    #[test]
+    fn the_folded_fusion_layer_sums_to_the_same_value() {
+        let (layer, _) = layers("fusion", &FUSION_LAYERS, 0, true);
+        let n = Architecture::FaultTolerant.parameter_count();
+        // Deterministic pseudo-random weights and readings in [-1, 1).
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let weights: Vec<f64> = (0..n).map(|_| next()).collect();
+        let f = fold_fusion(&layer[0], &weights);
+        let (n_in, n_out) = (layer[0].inputs, layer[0].outputs);
+        for trial in 0..20 {
+            // Readings o_0..o_3, encoders, compass; masks vary by trial and reading.
+            let o: Vec<[f64; 3]> = (0..=READINGS)
+                .map(|_| [next().abs(), next().abs(), next().abs()])
+                .collect();
+            let other: Vec<[f64; 4]> = (0..READINGS)
+                .map(|_| [next(), next(), 50.0 * next(), 50.0 * next()])
+                .collect();
+            let masks: Vec<usize> = (0..READINGS).map(|k| (trial + 3 * k) % MASKS).collect();
+            let mut x = Vec::with_capacity(n_in);
+            for k in 0..READINGS {
+                for i in 0..3 {
+                    x.push(f64::from(masks[k] >> i & 1 == 1));
+                }
+                x.extend(o[k + 1]);
+                x.extend((0..3).map(|i| o[k + 1][i] - o[k][i]));
+                x.extend([other[k][0], other[k][1]]);
+                x.extend([other[k][2] / MAX_COMMAND, other[k][3] / MAX_COMMAND]);
+            }
+            for unit in 0..n_out {
+                let row = &weights[unit * n_in..(unit + 1) * n_in];
+                let want: f64 = row.iter().zip(&x).map(|(w, v)| w * v).sum::<f64>()
+                    + weights[n_in * n_out + unit];
+                let mut got: f64 = (0..3).map(|i| f.reference[unit * 3 + i] * o[0][i]).sum();
+                for k in 0..READINGS {
+                    got += f.constant[(k * MASKS + masks[k]) * n_out + unit];
+                    let w = &f.reading[(k * n_out + unit) * FOLDED_INPUTS..][..FOLDED_INPUTS];
+                    let r = [
+                        o[k + 1][0],
+                        o[k + 1][1],
+                        o[k + 1][2],
+                        other[k][0],
+                        other[k][1],
+                        other[k][2],
+                        other[k][3],
+                    ];
+                    got += w.iter().zip(&r).map(|(w, v)| w * v).sum::<f64>();
+                }
+                assert!((got - want).abs() < 1e-12, "unit {unit}: {got} vs {want}");
+            }
         }
     }
 

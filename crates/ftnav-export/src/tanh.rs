@@ -1,9 +1,9 @@
 //! The generated C's tanh: a table of quadratics, one per interval of 1/32 on [0, 10).
 //!
-//! `tanhf` from avr-libc costs about 3,100 cycles on the ATmega328P, and the
+//! `tanhf` from avr-libc costs about 3,260 cycles on the ATmega328P, and the
 //! fault-tolerant policy evaluates 80 of them per policy step. The table version costs
-//! about a fifth of that: two float multiply-adds after an index taken from the float's
-//! bits. Each interval's quadratic (in the position t ∈ [0, 1) within the interval)
+//! under a third of that (about 900): two float multiply-adds after an index taken from
+//! the float's bits. Each interval's quadratic (in the position t ∈ [0, 1) within the interval)
 //! interpolates tanh at the three Chebyshev nodes of the interval, in f64; its
 //! coefficients are then rounded to `float`. Beyond 10, tanh(x) rounds to ±1 in `float`.
 //! The error, measured against `tanh` in f64 and glibc's `tanhf` on the compiled C, is
