@@ -7,11 +7,13 @@
 //! | [`policy`] | the [`policy::Policy`] trait and the built-in policies (Braitenberg, ...) |
 //! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
+//! | [`history`] | `training.csv`, written and read through serde |
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
 //! | [`preset`] | the training presets: the paper's configuration and ftnav's |
 
 pub mod cmaes;
 pub mod eval;
+pub mod history;
 pub mod policy;
 pub mod preset;
 pub mod train;

@@ -15,6 +15,7 @@
 use crate::policy::file::Architecture;
 use crate::train::{FaultSampling, TrainConfig, Warmup};
 use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use serde::{Deserialize, Serialize};
 
 /// A named training configuration.
@@ -76,7 +77,7 @@ impl Preset {
                 generations: 2000,
                 warmup: Some(Warmup {
                     generations: 1000,
-                    faults: vec![("none".to_string(), 1.0)],
+                    faults: WeightedScenario::uniform([FaultScenario::healthy()]),
                 }),
                 fault_sampling: FaultSampling::Stratified,
                 ..paper

@@ -25,7 +25,7 @@ use crate::eval::config_for;
 use crate::policy::file::Architecture;
 use crate::policy::Policy;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
-use ftnav_sim::faults::{FaultScenario, FaultSpec, MASK_NAMES};
+use ftnav_sim::faults::{FaultScenario, FaultSpec, WeightedScenario};
 use ftnav_sim::rng::{derive_seed, stream};
 use rand::Rng;
 use rayon::prelude::*;
@@ -123,7 +123,7 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Fault scenarios drawn per training episode, with their weights.
     /// Default: `none` only (simple); the seven masks uniformly (fault-tolerant).
-    pub faults: Vec<(String, f64)>,
+    pub faults: Vec<WeightedScenario>,
     /// Candidates kept for validation at the end of a phase. Default 64.
     pub hall_of_fame: usize,
     /// Validation episodes at the end of a phase, spread evenly over the scenarios of
@@ -166,17 +166,15 @@ pub struct Warmup {
     /// Generations at the start of every main-phase run that use these scenarios.
     pub generations: u64,
     /// Scenarios and weights of the warm-up generations.
-    pub faults: Vec<(String, f64)>,
+    pub faults: Vec<WeightedScenario>,
 }
 
 impl TrainConfig {
     /// The paper's setting for an architecture.
     pub fn paper(architecture: Architecture) -> Self {
         let faults = match architecture {
-            Architecture::Simple => vec![("none".to_string(), 1.0)],
-            Architecture::FaultTolerant => {
-                MASK_NAMES.iter().map(|m| (m.to_string(), 1.0)).collect()
-            }
+            Architecture::Simple => WeightedScenario::uniform([FaultScenario::healthy()]),
+            Architecture::FaultTolerant => WeightedScenario::uniform(FaultScenario::paper_masks()),
         };
         TrainConfig {
             architecture,
@@ -294,33 +292,29 @@ struct EpisodeSpec {
 }
 
 /// Checks a weighted scenario list of `field`: at least one scenario, weights finite and
-/// non-negative with a positive sum; returns the parsed scenarios.
-fn parse_weighted(
-    field: &'static str,
-    faults: &[(String, f64)],
-) -> Result<Vec<FaultScenario>, TrainError> {
+/// non-negative with a positive sum.
+fn check_weights(field: &'static str, faults: &[WeightedScenario]) -> Result<(), TrainError> {
     if faults.is_empty()
-        || faults.iter().any(|(_, w)| !(w.is_finite() && *w >= 0.0))
-        || faults.iter().map(|(_, w)| w).sum::<f64>() <= 0.0
+        || faults
+            .iter()
+            .any(|w| !(w.weight.is_finite() && w.weight >= 0.0))
+        || faults.iter().map(|w| w.weight).sum::<f64>() <= 0.0
     {
         return Err(invalid(
             field,
             "needs at least one scenario, with non-negative weights of positive sum",
         ));
     }
-    faults
-        .iter()
-        .map(|(name, _)| FaultScenario::parse(name).map_err(|e| invalid(field, e.to_string())))
-        .collect()
+    Ok(())
 }
 
 /// The index whose weight interval holds `u` ∈ [0, Σw).
-fn pick_weighted(weights: &[(String, f64)], mut u: f64) -> usize {
-    for (i, (_, w)) in weights.iter().enumerate() {
-        if u < *w {
+fn pick_weighted(weights: &[WeightedScenario], mut u: f64) -> usize {
+    for (i, w) in weights.iter().enumerate() {
+        if u < w.weight {
             return i;
         }
-        u -= w;
+        u -= w.weight;
     }
     weights.len() - 1
 }
@@ -340,10 +334,6 @@ pub struct Trainer {
     /// Index of the main-phase run under way (0, then 1 … `restarts`).
     #[serde(default)]
     run: u32,
-    #[serde(skip)]
-    scenarios: Vec<FaultScenario>,
-    #[serde(skip)]
-    warmup_scenarios: Vec<FaultScenario>,
 }
 
 impl Trainer {
@@ -398,28 +388,15 @@ impl Trainer {
             chosen: None,
             history: Vec::new(),
             run: 0,
-            scenarios: Vec::new(),
-            warmup_scenarios: Vec::new(),
         };
-        t.parse_scenarios()?;
+        check_weights("faults", &t.config.faults)?;
+        if let Some(w) = &t.config.warmup {
+            check_weights("warmup.faults", &w.faults)?;
+        }
         if t.config.generations == 0 {
             t.finish_phase()?;
         }
         Ok(t)
-    }
-
-    /// Restores the derived parts after deserialization.
-    pub fn after_resume(&mut self) -> Result<(), TrainError> {
-        self.parse_scenarios()
-    }
-
-    fn parse_scenarios(&mut self) -> Result<(), TrainError> {
-        self.scenarios = parse_weighted("faults", &self.config.faults)?;
-        self.warmup_scenarios = match &self.config.warmup {
-            Some(w) => parse_weighted("warmup.faults", &w.faults)?,
-            None => Vec::new(),
-        };
-        Ok(())
     }
 
     /// The settings.
@@ -482,13 +459,11 @@ impl Trainer {
     /// The episodes of generation `g` of a phase.
     fn generation_episodes(&self, phase: Phase, g: u64) -> Vec<EpisodeSpec> {
         let tag = self.episode_tag(phase);
-        let (faults, scenarios) = match &self.config.warmup {
-            Some(w) if phase == Phase::Main && g < w.generations => {
-                (&w.faults, &self.warmup_scenarios)
-            }
-            _ => (&self.config.faults, &self.scenarios),
+        let faults = match &self.config.warmup {
+            Some(w) if phase == Phase::Main && g < w.generations => &w.faults,
+            _ => &self.config.faults,
         };
-        let total: f64 = faults.iter().map(|(_, w)| w).sum();
+        let total: f64 = faults.iter().map(|w| w.weight).sum();
         let episodes = self.config.episodes_per_candidate as u64;
         let offset = match self.config.fault_sampling {
             FaultSampling::Independent => 0.0,
@@ -508,7 +483,7 @@ impl Trainer {
                 let scenario = pick_weighted(faults, u * total);
                 EpisodeSpec {
                     seed,
-                    faults: scenarios[scenario].spec.clone(),
+                    faults: faults[scenario].scenario.spec.clone(),
                 }
             })
             .collect()
@@ -516,16 +491,17 @@ impl Trainer {
 
     /// Validation episodes: a fixed set, the same for every phase.
     fn validation_episodes(&self) -> Vec<EpisodeSpec> {
+        let scenarios = &self.config.faults;
         let per_fault = self
             .config
             .validation_episodes
-            .div_ceil(self.scenarios.len())
+            .div_ceil(scenarios.len())
             .max(1);
-        (0..self.scenarios.len())
+        (0..scenarios.len())
             .flat_map(|s| (0..per_fault as u64).map(move |j| (s, j)))
             .map(|(s, j)| EpisodeSpec {
                 seed: derive_seed(self.config.seed, &[tags::VALIDATION, s as u64, j]),
-                faults: self.scenarios[s].spec.clone(),
+                faults: scenarios[s].scenario.spec.clone(),
             })
             .collect()
     }
@@ -690,21 +666,7 @@ impl Trainer {
 
     /// `training.csv`: a header and one row per generation.
     pub fn training_csv(&self) -> String {
-        let mut s = String::from("generation,phase,best,mean,median,worst,sigma,seconds\n");
-        for r in &self.history {
-            s.push_str(&format!(
-                "{},{},{},{},{},{},{},{:.4}\n",
-                r.generation,
-                r.phase.name(),
-                r.best,
-                r.mean,
-                r.median,
-                r.worst,
-                r.sigma,
-                r.seconds
-            ));
-        }
-        s
+        crate::history::write_training_csv(&self.history)
     }
 }
 
@@ -770,7 +732,6 @@ mod tests {
         let text = serde_json::to_string(&part).unwrap();
         drop(part);
         let mut resumed: Trainer = serde_json::from_str(&text).unwrap();
-        resumed.after_resume().unwrap();
         let resumed = run_to_end(resumed);
         assert_eq!(resumed.chosen(), full.chosen());
         let strip = |t: &Trainer| -> Vec<GenerationRecord> {
@@ -844,7 +805,7 @@ mod tests {
             episodes_per_candidate: 21,
             warmup: Some(Warmup {
                 generations: 2,
-                faults: vec![("none".into(), 1.0)],
+                faults: WeightedScenario::uniform([FaultScenario::healthy()]),
             }),
             ..tiny(Architecture::FaultTolerant)
         };
@@ -863,7 +824,7 @@ mod tests {
         let bad = TrainConfig {
             warmup: Some(Warmup {
                 generations: 2,
-                faults: vec![("nnone".into(), 1.0)],
+                faults: Vec::new(),
             }),
             ..tiny(Architecture::FaultTolerant)
         };
@@ -880,7 +841,7 @@ mod tests {
             fault_sampling: FaultSampling::Stratified,
             warmup: Some(Warmup {
                 generations: 1,
-                faults: vec![("none".into(), 1.0)],
+                faults: WeightedScenario::uniform([FaultScenario::healthy()]),
             }),
             ..tiny(Architecture::FaultTolerant)
         };
@@ -895,7 +856,6 @@ mod tests {
         }
         let mut resumed: Trainer =
             serde_json::from_str(&serde_json::to_string(&part).unwrap()).unwrap();
-        resumed.after_resume().unwrap();
         let resumed = run_to_end(resumed);
         assert_eq!(resumed.chosen(), full.chosen());
         let means = |t: &Trainer| {
@@ -990,10 +950,17 @@ mod tests {
             .to_string();
         assert!(e.contains("`search_scaling.gain`"), "{e}");
         let mut c = tiny(Architecture::Simple);
-        c.faults = vec![("frnt".into(), 1.0)];
+        c.faults[0].weight = -1.0;
         let e = Trainer::new(c, SimConfig::default())
             .unwrap_err()
             .to_string();
         assert!(e.contains("`faults`"), "{e}");
+        // A misspelt scenario fails where the settings are read.
+        let mut json = serde_json::to_value(tiny(Architecture::Simple)).unwrap();
+        json["faults"] = serde_json::json!([["frnt", 1.0]]);
+        let e = serde_json::from_value::<TrainConfig>(json)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`frnt`"), "{e}");
     }
 }

@@ -6,12 +6,14 @@
 //! |---|---|
 //! | [`stats`] | Wilson intervals, quantiles, histograms, bootstrap intervals, two-sample tests |
 //! | [`claims`] | the paper's claims checked against our figures; comparisons with tests and effect sizes |
+//! | [`experiment`] | the study of `ftnav reproduce` as data (policies, presets, scenarios, sizes, comparisons) and its run |
 //! | [`report`] | the data, figures and HTML page of `ftnav reproduce` |
 //! | [`results`] | the per-(policy, fault) summaries of `results.json` and `episodes.csv` |
 //! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival bars (SVG + PNG) |
 //! | [`html`] | the self-contained HTML report |
 
 pub mod claims;
+pub mod experiment;
 pub mod figures;
 pub mod html;
 pub mod report;

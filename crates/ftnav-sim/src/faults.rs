@@ -28,6 +28,48 @@ pub const MASK_NAMES: [&str; 7] = [
     "sides",
 ];
 
+/// The paper's seven working-sensor masks, as typed keys ([`MASK_NAMES`] are their names).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Mask {
+    /// Every sensor works.
+    None,
+    /// The front sensor is dead.
+    Front,
+    /// The left sensor is dead.
+    Left,
+    /// The right sensor is dead.
+    Right,
+    /// The front and left sensors are dead.
+    FrontLeft,
+    /// The front and right sensors are dead.
+    FrontRight,
+    /// Both side sensors are dead.
+    Sides,
+}
+
+impl Mask {
+    /// Every mask, in [`MASK_NAMES`] order.
+    pub const ALL: [Mask; 7] = [
+        Mask::None,
+        Mask::Front,
+        Mask::Left,
+        Mask::Right,
+        Mask::FrontLeft,
+        Mask::FrontRight,
+        Mask::Sides,
+    ];
+
+    /// The mask's scenario name.
+    pub fn name(self) -> &'static str {
+        MASK_NAMES[self as usize]
+    }
+
+    /// The mask as a scenario.
+    pub fn scenario(self) -> FaultScenario {
+        FaultScenario::parse(self.name()).expect("mask names parse")
+    }
+}
+
 /// What one ultrasonic sensor does wrong.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -85,7 +127,10 @@ impl SensorFault {
 }
 
 /// Every fault of one episode.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+///
+/// `Default` is [`FaultSpec::healthy`]: no sensor fault and both motors at full gain, so a
+/// spec written with only some fields (`#[serde(default)]`) is healthy in the rest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FaultSpec {
     /// One fault per sensor (right, front, left).
@@ -106,6 +151,12 @@ pub struct FaultParseError {
     pub reason: String,
     /// The valid mask names.
     pub masks: String,
+}
+
+impl Default for FaultSpec {
+    fn default() -> Self {
+        FaultSpec::healthy()
+    }
 }
 
 impl FaultSpec {
@@ -292,12 +343,69 @@ impl FaultScenario {
         })
     }
 
+    /// No faults: the mask `none`.
+    pub fn healthy() -> Self {
+        FaultScenario {
+            name: MASK_NAMES[0].to_string(),
+            spec: FaultSpec::healthy(),
+        }
+    }
+
     /// The paper's seven masks, in [`MASK_NAMES`] order.
     pub fn paper_masks() -> Vec<FaultScenario> {
-        MASK_NAMES
-            .iter()
-            .map(|n| FaultScenario::parse(n).expect("built-in names parse"))
+        Mask::ALL.into_iter().map(Mask::scenario).collect()
+    }
+
+    /// Whether this is the scenario of `mask`.
+    pub fn is(&self, mask: Mask) -> bool {
+        self.name == mask.name()
+    }
+}
+
+/// A fault scenario with its weight in a random draw of scenarios.
+///
+/// Written as `["NAME", WEIGHT]` (the form of training configs, checkpoints and policy
+/// files) and parsed from the name when read, so a scenario read from a file is ready to
+/// use and a misspelt name fails where it is read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WeightedScenario {
+    /// The scenario.
+    pub scenario: FaultScenario,
+    /// Its weight (non-negative).
+    pub weight: f64,
+}
+
+impl WeightedScenario {
+    /// Every scenario with weight 1.
+    pub fn uniform(scenarios: impl IntoIterator<Item = FaultScenario>) -> Vec<WeightedScenario> {
+        scenarios
+            .into_iter()
+            .map(|scenario| WeightedScenario {
+                scenario,
+                weight: 1.0,
+            })
             .collect()
+    }
+
+    /// Scenarios by name, with weight 1 each.
+    pub fn uniform_named(names: &[&str]) -> Result<Vec<WeightedScenario>, FaultParseError> {
+        let scenarios: Result<Vec<FaultScenario>, _> =
+            names.iter().map(|n| FaultScenario::parse(n)).collect();
+        Ok(WeightedScenario::uniform(scenarios?))
+    }
+}
+
+impl Serialize for WeightedScenario {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        (&self.scenario.name, self.weight).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for WeightedScenario {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let (name, weight) = <(String, f64)>::deserialize(deserializer)?;
+        let scenario = FaultScenario::parse(&name).map_err(serde::de::Error::custom)?;
+        Ok(WeightedScenario { scenario, weight })
     }
 }
 
@@ -309,6 +417,52 @@ impl fmt::Display for FaultScenario {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn weighted_scenarios_are_written_as_name_and_weight_and_parsed_when_read() {
+        use super::*;
+        let w = WeightedScenario::uniform_named(&["none", "front+left"]).unwrap();
+        let json = serde_json::to_string(&w).unwrap();
+        assert_eq!(json, r#"[["none",1.0],["front+left",1.0]]"#);
+        let back: Vec<WeightedScenario> = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, w);
+        assert_eq!(
+            back[1].scenario.spec.working_at_onset(),
+            [true, false, false]
+        );
+        let e = serde_json::from_str::<Vec<WeightedScenario>>(r#"[["frnt",1.0]]"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`frnt`"), "{e}");
+    }
+
+    #[test]
+    fn the_default_spec_is_healthy_and_so_are_omitted_fields() {
+        use super::*;
+        assert_eq!(FaultSpec::default(), FaultSpec::healthy());
+        assert!(FaultSpec::default().is_healthy());
+        assert_eq!(FaultSpec::default().motor_gains, [1.0, 1.0]);
+        // A spec that names only its sensor faults keeps healthy motors.
+        let only_sensors: FaultSpec = toml::from_str(
+            "sensors = [{ kind = \"none\" }, { kind = \"dead\" }, { kind = \"none\" }]",
+        )
+        .unwrap();
+        assert_eq!(only_sensors.motor_gains, [1.0, 1.0]);
+        assert_eq!(only_sensors.working_at_onset(), [true, false, true]);
+        let empty: FaultSpec = toml::from_str("").unwrap();
+        assert_eq!(empty, FaultSpec::healthy());
+        assert_eq!(FaultScenario::healthy(), Mask::None.scenario());
+        assert_eq!(
+            Mask::Sides.scenario().spec.working_at_onset(),
+            [false, true, false]
+        );
+        assert_eq!(
+            Mask::FrontLeft.scenario().spec.working_at_onset(),
+            [true, false, false]
+        );
+        let opts = crate::env::ResetOptions::default();
+        assert!(opts.faults.is_healthy());
+    }
+
     use super::*;
 
     fn rng() -> crate::rng::SimRng {

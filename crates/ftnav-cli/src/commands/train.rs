@@ -9,6 +9,7 @@ use crate::progress;
 use ftnav_learn::cmaes::Mode;
 use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
 use ftnav_learn::train::{FaultSampling, SearchScaling, Trainer, Warmup};
+use ftnav_sim::faults::WeightedScenario;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -57,11 +58,7 @@ fn load_checkpoint(dir: &Path) -> CliResult<Trainer> {
     }
     let cp: Checkpoint = serde_json::from_value(value)
         .map_err(|e| input(format!("--resume: {} is damaged: {e}", path.display())))?;
-    let mut trainer = cp.trainer;
-    trainer
-        .after_resume()
-        .map_err(|e| input(format!("--resume: {}: {e}", path.display())))?;
-    Ok(trainer)
+    Ok(cp.trainer)
 }
 
 fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
@@ -136,11 +133,8 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     if args.independent_sampling {
         cfg.mirrored_sampling = false;
     }
-    let uniform = |list: &str| -> CliResult<Vec<(String, f64)>> {
-        Ok(parse_faults(list)?
-            .into_iter()
-            .map(|s| (s.name, 1.0))
-            .collect())
+    let uniform = |list: &str| -> CliResult<Vec<WeightedScenario>> {
+        Ok(WeightedScenario::uniform(parse_faults(list)?))
     };
     if let Some(list) = &args.faults {
         cfg.faults = uniform(list)?;
@@ -305,4 +299,35 @@ pub fn run(args: &TrainArgs) -> CliResult {
             Ok(())
         }
     }
+}
+
+/// Trains (or resumes, or reuses) one policy of a study in `dir`, with checkpoints and a
+/// progress bar labelled `name`: its file and its history.
+pub fn train_in_dir(
+    dir: &Path,
+    cfg: &ftnav_learn::train::TrainConfig,
+    sim: &ftnav_sim::env::SimConfig,
+    name: &str,
+    pool: &rayon::ThreadPool,
+    quiet: bool,
+) -> CliResult<(PolicyFile, Vec<ftnav_learn::train::GenerationRecord>)> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| input(format!("--out: cannot create {}: {e}", dir.display())))?;
+    let trainer = resume_or_start(dir, || {
+        Trainer::new(cfg.clone(), sim.clone()).map_err(|e| input(e.to_string()))
+    })?;
+    if trainer.config() != cfg || trainer.sim() != sim {
+        return Err(input(format!(
+            "{} holds a run with other settings; remove it or choose another --out",
+            dir.display()
+        )));
+    }
+    let (trainer, outcome) = drive(trainer, dir, pool, 25, None, name, quiet)?;
+    if outcome == DriveOutcome::Interrupted {
+        eprintln!("interrupted; run the same command again to continue");
+        return Err(CliError::Interrupted);
+    }
+    let file = policy_file(&trainer)
+        .ok_or_else(|| CliError::Failure(anyhow::anyhow!("training chose no solution")))?;
+    Ok((file, trainer.history().to_vec()))
 }

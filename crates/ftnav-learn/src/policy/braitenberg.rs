@@ -77,7 +77,7 @@ impl Braitenberg {
 
 impl Policy for Braitenberg {
     fn name(&self) -> &str {
-        "braitenberg"
+        super::BuiltIn::Braitenberg.name()
     }
 
     fn step_seconds(&self) -> f64 {

@@ -15,6 +15,41 @@ pub mod simple;
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;
 
+/// The hand-written policies, by kind (the learned ones come from policy files).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BuiltIn {
+    /// The Braitenberg baseline of the paper.
+    Braitenberg,
+    /// The two-rule reactive controller (beyond the paper).
+    Reactive,
+}
+
+impl BuiltIn {
+    /// Every built-in policy.
+    pub const ALL: [BuiltIn; 2] = [BuiltIn::Braitenberg, BuiltIn::Reactive];
+
+    /// The name on the command line and in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            BuiltIn::Braitenberg => "braitenberg",
+            BuiltIn::Reactive => "reactive",
+        }
+    }
+
+    /// The built-in policy of a name.
+    pub fn parse(name: &str) -> Option<BuiltIn> {
+        BuiltIn::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// The policy with its default parameters.
+    pub fn policy(self) -> Box<dyn Policy> {
+        match self {
+            BuiltIn::Braitenberg => Box::new(braitenberg::Braitenberg::default()),
+            BuiltIn::Reactive => Box::new(reactive::Reactive::default()),
+        }
+    }
+}
+
 /// A controller: observation in, wheel command out.
 ///
 /// Instances hold per-episode state (for example the previous command) and scratch
@@ -98,5 +133,19 @@ impl Policy for Named {
 impl Clone for Box<dyn Policy> {
     fn clone(&self) -> Self {
         self.clone_box()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_names_round_trip_and_name_their_policies() {
+        for b in BuiltIn::ALL {
+            assert_eq!(BuiltIn::parse(b.name()), Some(b));
+            assert_eq!(b.policy().name(), b.name());
+        }
+        assert_eq!(BuiltIn::parse("braitenburg"), None);
     }
 }

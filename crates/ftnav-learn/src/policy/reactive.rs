@@ -100,7 +100,7 @@ impl Reactive {
 
 impl Policy for Reactive {
     fn name(&self) -> &str {
-        "reactive"
+        super::BuiltIn::Reactive.name()
     }
 
     fn step_seconds(&self) -> f64 {

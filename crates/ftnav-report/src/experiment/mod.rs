@@ -1,0 +1,478 @@
+//! The experiment of `ftnav reproduce`: the study ([`study`]) and its run.
+//!
+//! [`run`] takes the learned policies from a [`Host`] (which trains them, with checkpoints
+//! and progress, or returns the shipped ones) and evaluates every policy through it (on its
+//! threads, with its progress display); everything else — which policies, presets,
+//! scenarios, sizes, seeds, comparisons and claims — is decided here, and results are found
+//! by typed keys ([`PolicyKey`], [`Mask`]), not by position.
+
+pub mod study;
+
+use crate::claims::{claim_table, claims, compare_metric, compare_survival};
+use crate::claims::{ClaimInputs, ComparedMetric, Comparison};
+use crate::report::{NoiseLevel, PolicySource, PresetInfo, ReproduceData, TrainingRun};
+use crate::results::{summarize_scenario, ResultEntry};
+use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
+use ftnav_learn::policy::file::{Architecture, PolicyFile};
+use ftnav_learn::policy::{BuiltIn, Named, Policy};
+use ftnav_learn::preset::Preset;
+use ftnav_learn::train::{GenerationRecord, TrainConfig};
+use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::{FaultScenario, Mask};
+use ftnav_sim::world::arena::MapError;
+use std::sync::Arc;
+use std::time::Instant;
+pub use study::Study;
+use study::{NOISE_LEVELS, TRANSFER_ARENAS, TRANSFER_MASK};
+use thiserror::Error;
+
+/// A policy of the study, by what it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PolicyKey {
+    /// A hand-written policy.
+    BuiltIn(BuiltIn),
+    /// A learned policy of a training preset.
+    Learned(Preset, Architecture),
+}
+
+impl PolicyKey {
+    /// Its name in results (`braitenberg`, `simple`, `paper-fault-tolerant`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            PolicyKey::BuiltIn(b) => b.name(),
+            PolicyKey::Learned(p, a) => p.policy_name(a),
+        }
+    }
+}
+
+/// Errors of the experiment itself (the host's own errors pass through [`Host::Error`]).
+#[derive(Debug, Error)]
+pub enum ExperimentError {
+    /// A world of the study could not be built.
+    #[error("cannot build the {which}: {source}")]
+    World {
+        /// Which world.
+        which: String,
+        /// Why.
+        source: MapError,
+    },
+}
+
+/// A learned policy handed to the experiment: its file, its training history, and where
+/// it came from.
+#[derive(Clone, Debug)]
+pub struct Learned {
+    /// The policy file.
+    pub file: PolicyFile,
+    /// One record per generation (empty if unknown).
+    pub history: Vec<GenerationRecord>,
+    /// "shipped policies/NAME.json", "trained in DIR", ...
+    pub source: String,
+}
+
+/// What the experiment needs from whoever runs it.
+pub trait Host {
+    /// The host's error; the experiment's own errors convert into it.
+    type Error: From<ExperimentError>;
+
+    /// The learned policy of `preset` and `arch`: trained with `train` in `sim`, or shipped.
+    fn learned(
+        &mut self,
+        preset: Preset,
+        arch: Architecture,
+        train: &TrainConfig,
+        sim: &SimConfig,
+    ) -> Result<Learned, Self::Error>;
+
+    /// Evaluates every (policy, scenario) in `worlds[0]` and, separately, in the rest,
+    /// in (policy, scenario) order.
+    fn evaluate(
+        &mut self,
+        policies: &[Box<dyn Policy>],
+        scenarios: &[FaultScenario],
+        sim: &SimConfig,
+        protocol: &EvalProtocol,
+        worlds: &[EvalWorld],
+    ) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), Self::Error>;
+
+    /// Threads evaluation and training run on.
+    fn threads(&self) -> usize;
+}
+
+/// One evaluated (policy, scenario): the raw episodes and their summary.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    /// The policy.
+    pub policy: PolicyKey,
+    /// Per-episode values and trajectories.
+    pub raw: ScenarioResult,
+    /// The summary written to `results.json`.
+    pub entry: ResultEntry,
+}
+
+/// Results found by (policy, scenario).
+#[derive(Clone, Debug, Default)]
+pub struct Measurements(pub Vec<Measured>);
+
+impl Measurements {
+    fn new(keys: &[PolicyKey], per_policy: usize, raw: Vec<ScenarioResult>) -> Self {
+        Measurements(
+            raw.into_iter()
+                .enumerate()
+                .map(|(i, raw)| Measured {
+                    policy: keys[i / per_policy.max(1)],
+                    entry: summarize_scenario(&raw),
+                    raw,
+                })
+                .collect(),
+        )
+    }
+
+    /// The cell of `policy` in `mask`.
+    pub fn get(&self, policy: PolicyKey, mask: Mask) -> Option<&Measured> {
+        self.0
+            .iter()
+            .find(|m| m.policy == policy && m.raw.scenario.is(mask))
+    }
+
+    /// The summaries, in order.
+    pub fn entries(&self) -> Vec<ResultEntry> {
+        self.0.iter().map(|m| m.entry.clone()).collect()
+    }
+}
+
+/// One arena run of the transfer experiment.
+#[derive(Clone, Debug)]
+pub struct ArenaRun {
+    /// The arena's index in [`study::TRANSFER_ARENAS`].
+    pub arena: usize,
+    /// The result.
+    pub measured: Measured,
+}
+
+/// Everything a reproduction measured: the data of `results.json` and the raw results the
+/// report's figures are drawn from.
+pub struct Reproduction {
+    /// The data written to `results.json`.
+    pub data: ReproduceData,
+    /// The paper's protocol in the test maze, by (policy, mask).
+    pub test: Measurements,
+    /// The arena runs.
+    pub transfer: Vec<ArenaRun>,
+    /// The test maze.
+    pub test_world: EvalWorld,
+    /// Policy steps of an arena run.
+    pub transfer_steps: u32,
+    /// Seconds of one step of the policies of the arena runs.
+    pub transfer_step_seconds: f64,
+}
+
+/// Builds the evaluation mazes of `sim`: the test maze (`maze_seed`), then `held_out` more.
+pub fn eval_worlds(
+    sim: &SimConfig,
+    maze_seed: u64,
+    held_out: u32,
+) -> Result<Vec<EvalWorld>, MapError> {
+    (0..=u64::from(held_out))
+        .map(|k| {
+            let seed = maze_seed.wrapping_add(k);
+            let world = sim.world.build(&sim.maze, seed)?;
+            Ok(EvalWorld {
+                seed,
+                world: Arc::new(world),
+            })
+        })
+        .collect()
+}
+
+/// The learned policies of the study, each under its preset's name.
+struct LearnedSet {
+    files: Vec<((Preset, Architecture), Learned)>,
+}
+
+impl LearnedSet {
+    fn policy(&self, key: PolicyKey) -> Box<dyn Policy> {
+        match key {
+            PolicyKey::BuiltIn(b) => b.policy(),
+            PolicyKey::Learned(p, a) => {
+                let (_, l) = self
+                    .files
+                    .iter()
+                    .find(|(k, _)| *k == (p, a))
+                    .expect("every learned policy of the study is in the set");
+                Box::new(Named::new(key.name(), l.file.policy()))
+            }
+        }
+    }
+
+    fn history(&self, preset: Preset, arch: Architecture) -> &[GenerationRecord] {
+        self.files
+            .iter()
+            .find(|(k, _)| *k == (preset, arch))
+            .map_or(&[], |(_, l)| l.history.as_slice())
+    }
+}
+
+fn learned_policies<H: Host>(study: &Study, host: &mut H) -> Result<LearnedSet, H::Error> {
+    let mut files = Vec::new();
+    for (preset, arch) in study.learned() {
+        let train = study.train_config(preset, arch);
+        let learned = host.learned(preset, arch, &train, &preset.sim_config(arch))?;
+        files.push(((preset, arch), learned));
+    }
+    Ok(LearnedSet { files })
+}
+
+fn protocol(episodes: u32, seed: u64) -> EvalProtocol {
+    EvalProtocol {
+        episodes,
+        seed,
+        ..EvalProtocol::default()
+    }
+}
+
+/// The arena runs: the presets' fault-tolerant policies with the front sensor dead.
+fn transfer<H: Host>(
+    study: &Study,
+    set: &LearnedSet,
+    host: &mut H,
+) -> Result<(Vec<ArenaRun>, u32, f64), H::Error> {
+    let keys: Vec<PolicyKey> = study
+        .presets
+        .iter()
+        .map(|&p| PolicyKey::Learned(p, Architecture::FaultTolerant))
+        .collect();
+    let policies: Vec<Box<dyn Policy>> = keys.iter().map(|&k| set.policy(k)).collect();
+    let step_seconds = policies.first().map_or(1.0, |p| p.step_seconds());
+    let steps = Study::transfer_steps(step_seconds);
+    let protocol = EvalProtocol {
+        max_steps: Some(steps),
+        ..protocol(study.settings.transfer_episodes, study.settings.seed)
+    };
+    let mut runs = Vec::new();
+    for (arena, (spec, name)) in TRANSFER_ARENAS.iter().enumerate() {
+        let sim = SimConfig {
+            world: spec.clone(),
+            ..SimConfig::default()
+        };
+        let world = spec
+            .build(&sim.maze, 0)
+            .map_err(|source| ExperimentError::World {
+                which: (*name).to_string(),
+                source,
+            })?;
+        let ws = [EvalWorld {
+            seed: 0,
+            world: Arc::new(world),
+        }];
+        let scenarios = [TRANSFER_MASK.scenario()];
+        let (r, _) = host.evaluate(&policies, &scenarios, &sim, &protocol, &ws)?;
+        let measured = Measurements::new(&keys, 1, r);
+        runs.extend(
+            measured
+                .0
+                .into_iter()
+                .map(|measured| ArenaRun { arena, measured }),
+        );
+    }
+    Ok((runs, steps, step_seconds))
+}
+
+/// The robustness study: every policy against every fault type, then the noise sweep.
+fn robustness<H: Host>(
+    study: &Study,
+    policies: &[Box<dyn Policy>],
+    test_world: &[EvalWorld],
+    host: &mut H,
+) -> Result<(Vec<ResultEntry>, Vec<NoiseLevel>), H::Error> {
+    let protocol = protocol(study.settings.robustness_episodes, study.settings.seed);
+    let sim = SimConfig::default();
+    let scenarios = study.robustness_scenarios();
+    let (faults, _) = host.evaluate(policies, &scenarios, &sim, &protocol, test_world)?;
+    let mut noise = Vec::new();
+    for &rate in &NOISE_LEVELS {
+        let noisy = Study::noisy_sim(rate);
+        let healthy = [FaultScenario::healthy()];
+        let (r, _) = host.evaluate(policies, &healthy, &noisy, &protocol, test_world)?;
+        noise.push(NoiseLevel {
+            outlier_rate: rate,
+            results: r.iter().map(summarize_scenario).collect(),
+        });
+    }
+    Ok((faults.iter().map(summarize_scenario).collect(), noise))
+}
+
+/// The statistical comparisons of the study's pairs in the test maze.
+fn comparisons(study: &Study, test: &Measurements) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for pair in study.comparison_pairs() {
+        let (Some(a), Some(b)) = (test.get(pair.a.0, pair.a.1), test.get(pair.b.0, pair.b.1))
+        else {
+            continue;
+        };
+        out.push(compare_survival(
+            &pair.title,
+            &a.raw,
+            &a.entry,
+            &b.raw,
+            &b.entry,
+        ));
+        for metric in [ComparedMetric::Distance, ComparedMetric::Coverage] {
+            out.push(compare_metric(
+                &pair.title,
+                &a.raw,
+                &b.raw,
+                metric,
+                study.settings.seed,
+            ));
+        }
+    }
+    out
+}
+
+/// The claims table: every claim with a verdict per preset.
+fn claim_rows(
+    study: &Study,
+    set: &LearnedSet,
+    test: &Measurements,
+    threads: usize,
+) -> Vec<crate::claims::ClaimRow> {
+    let entry = |k: PolicyKey, m: Mask| test.get(k, m).map(|m| &m.entry);
+    let per_preset: Vec<(&str, Vec<crate::claims::Claim>)> = study
+        .presets
+        .iter()
+        .map(|&preset| {
+            let best = |arch: Architecture| {
+                set.history(preset, arch)
+                    .iter()
+                    .map(|r| r.best)
+                    .reduce(f64::max)
+            };
+            let simple = set.history(preset, Architecture::Simple);
+            let simple_hours = simple.iter().map(|r| r.seconds).sum::<f64>() / 3600.0;
+            let inputs = ClaimInputs {
+                preset,
+                entry: &entry,
+                best_training: &best,
+                generations_per_hour: (simple_hours > 0.0)
+                    .then(|| simple.len() as f64 / simple_hours),
+                threads,
+            };
+            (preset.name(), claims(&inputs))
+        })
+        .collect();
+    claim_table(&per_preset)
+}
+
+/// Where the learned policies came from, and their training runs.
+fn provenance(set: &LearnedSet) -> (Vec<PolicySource>, Vec<TrainingRun>) {
+    set.files
+        .iter()
+        .map(|((preset, arch), l)| {
+            let name = preset.policy_name(*arch);
+            let source = PolicySource {
+                policy: name.into(),
+                source: l.source.clone(),
+                validation_score: l.file.score,
+                generations: l.file.generation,
+                seed: l.file.seed,
+            };
+            let run = TrainingRun {
+                policy: name.into(),
+                history: l.history.clone(),
+                seconds: l.history.iter().map(|r| r.seconds).sum(),
+            };
+            (source, run)
+        })
+        .unzip()
+}
+
+/// Runs the study: trains or takes the learned policies, evaluates every experiment,
+/// computes the comparisons and the claims.
+pub fn run<H: Host>(
+    study: &Study,
+    host: &mut H,
+    command_line: Vec<String>,
+) -> Result<Reproduction, H::Error> {
+    let started = Instant::now();
+    let s = &study.settings;
+    let set = learned_policies(study, host)?;
+    let keys = study.policies();
+    let policies: Vec<Box<dyn Policy>> = keys.iter().map(|&k| set.policy(k)).collect();
+
+    // The paper's protocol: every policy in the seven masks, test and held-out mazes.
+    let sim = SimConfig::default();
+    let worlds = eval_worlds(&sim, s.test_maze_seed, s.held_out_mazes).map_err(|source| {
+        ExperimentError::World {
+            which: "test maze".into(),
+            source,
+        }
+    })?;
+    let masks = FaultScenario::paper_masks();
+    let (test, held) = host.evaluate(
+        &policies,
+        &masks,
+        &sim,
+        &protocol(s.episodes, s.seed),
+        &worlds,
+    )?;
+    let test = Measurements::new(&keys, masks.len(), test);
+    let (transfer, transfer_steps, transfer_step_seconds) = transfer(study, &set, host)?;
+    let (robustness, noise) = robustness(study, &policies, &worlds[..1], host)?;
+
+    let threads = host.threads();
+    let (sources, training) = provenance(&set);
+    let data = ReproduceData {
+        ftnav_version: env!("CARGO_PKG_VERSION").into(),
+        command_line,
+        settings: s.clone(),
+        sim,
+        presets: study.presets.iter().map(|&p| preset_info(p)).collect(),
+        policies: sources,
+        results: test.entries(),
+        held_out_results: held.iter().map(summarize_scenario).collect(),
+        transfer: transfer.iter().map(|r| r.measured.entry.clone()).collect(),
+        robustness,
+        noise,
+        comparisons: comparisons(study, &test),
+        claims: claim_rows(study, &set, &test, threads),
+        training,
+        seconds: started.elapsed().as_secs_f64(),
+        threads,
+    };
+    Ok(Reproduction {
+        data,
+        test,
+        transfer,
+        test_world: worlds[0].clone(),
+        transfer_steps,
+        transfer_step_seconds,
+    })
+}
+
+fn preset_info(p: Preset) -> PresetInfo {
+    PresetInfo {
+        preset: p.name().into(),
+        changes: p.changes().into(),
+        simple: p.policy_name(Architecture::Simple).into(),
+        fault_tolerant: p.policy_name(Architecture::FaultTolerant).into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::study::ARCHITECTURES;
+    use super::*;
+
+    #[test]
+    fn policy_keys_name_the_policies_they_stand_for() {
+        for b in BuiltIn::ALL {
+            assert_eq!(PolicyKey::BuiltIn(b).name(), b.policy().name());
+        }
+        for p in Preset::ALL {
+            for a in ARCHITECTURES {
+                assert_eq!(PolicyKey::Learned(p, a).name(), p.policy_name(a));
+            }
+        }
+    }
+}
