@@ -731,7 +731,7 @@ mod tests {
         part.step().unwrap();
         let text = serde_json::to_string(&part).unwrap();
         drop(part);
-        let mut resumed: Trainer = serde_json::from_str(&text).unwrap();
+        let resumed: Trainer = serde_json::from_str(&text).unwrap();
         let resumed = run_to_end(resumed);
         assert_eq!(resumed.chosen(), full.chosen());
         let strip = |t: &Trainer| -> Vec<GenerationRecord> {
@@ -792,7 +792,8 @@ mod tests {
         let t = Trainer::new(cfg, SimConfig::default()).unwrap();
         for g in 0..5 {
             let eps = t.generation_episodes(Phase::Main, g);
-            for s in &t.scenarios {
+            for w in &t.config.faults {
+                let s = &w.scenario;
                 let n = eps.iter().filter(|e| e.faults == s.spec).count();
                 assert_eq!(n, 2, "generation {g}, {}", s.name);
             }
@@ -854,7 +855,7 @@ mod tests {
         for _ in 0..5 {
             part.step().unwrap();
         }
-        let mut resumed: Trainer =
+        let resumed: Trainer =
             serde_json::from_str(&serde_json::to_string(&part).unwrap()).unwrap();
         let resumed = run_to_end(resumed);
         assert_eq!(resumed.chosen(), full.chosen());
