@@ -56,5 +56,7 @@ fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() 
     assert_eq!(measure("fault-tolerant", Mask::Front), GOLDEN_FT_FRONT);
 }
 
-const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (0, 0, 0);
-const GOLDEN_FT_FRONT: (usize, u64, u64) = (0, 0, 0);
+/// `policies/simple.json`, no faults: 19 of 20 survive, 1194 steps, 167.0 m in all.
+const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (19, 1194, 0x4064df00e646be9b);
+/// `policies/fault-tolerant.json`, front sensor dead: 12 of 20 survive, 762 steps, 97.7 m.
+const GOLDEN_FT_FRONT: (usize, u64, u64) = (12, 762, 0x40586efe8fff6865);

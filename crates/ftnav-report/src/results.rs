@@ -3,7 +3,6 @@
 use crate::stats::{histogram, mean, median, summarize, wilson_interval};
 use ftnav_learn::eval::{EpisodeRecord, ScenarioResult};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 
 /// Number of bins of the steps-survived histogram (10 steps each for 60-step episodes).
 pub const HISTOGRAM_BINS: usize = 6;
@@ -163,32 +162,79 @@ pub fn summarize_scenario(r: &ScenarioResult) -> ResultEntry {
     }
 }
 
+fn fixed6<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{x:.6}"))
+}
+
+fn shortest<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(x)
+}
+
+/// One row of `episodes.csv`: an episode of a (policy, fault), by column name.
+#[derive(Serialize)]
+struct EpisodeRow<'a> {
+    policy: &'a str,
+    fault: &'a str,
+    maze_seed: u64,
+    episode: u32,
+    seed: u64,
+    #[serde(serialize_with = "fixed6")]
+    start_x: f64,
+    #[serde(serialize_with = "fixed6")]
+    start_y: f64,
+    #[serde(serialize_with = "fixed6")]
+    start_theta: f64,
+    steps_survived: u32,
+    steps_total: u32,
+    collided: bool,
+    #[serde(serialize_with = "shortest")]
+    seconds_survived: f64,
+    #[serde(serialize_with = "fixed6")]
+    distance_m: f64,
+    coverage_cells: u32,
+    map_cells: u32,
+    #[serde(serialize_with = "fixed6")]
+    net_displacement_m: f64,
+    #[serde(rename = "return", serialize_with = "shortest")]
+    episode_return: f64,
+}
+
+/// `episodes.csv`: a header and one row per episode of every result, in order.
+pub fn episodes_csv<'a>(results: impl IntoIterator<Item = &'a ScenarioResult>) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut any = false;
+    for r in results {
+        for e in &r.episodes {
+            any = true;
+            w.serialize(EpisodeRow {
+                policy: &r.policy,
+                fault: &r.scenario.name,
+                maze_seed: e.maze_seed,
+                episode: e.index,
+                seed: e.seed,
+                start_x: e.start.x,
+                start_y: e.start.y,
+                start_theta: e.start.theta,
+                steps_survived: e.steps_survived,
+                steps_total: e.steps_total,
+                collided: e.collided,
+                seconds_survived: e.seconds_survived,
+                distance_m: e.distance,
+                coverage_cells: e.coverage_cells,
+                map_cells: e.map_cells,
+                net_displacement_m: e.net_displacement,
+                episode_return: e.episode_return,
+            })
+            .expect("rows serialize into memory");
+        }
+    }
+    if !any {
+        w.write_record(EPISODES_CSV_HEADER.split(','))
+            .expect("the header writes into memory");
+    }
+    String::from_utf8(w.into_inner().expect("an in-memory writer flushes"))
+        .expect("the rows are UTF-8")
+}
+
 /// The header of `episodes.csv`.
 pub const EPISODES_CSV_HEADER: &str = "policy,fault,maze_seed,episode,seed,start_x,start_y,start_theta,steps_survived,steps_total,collided,seconds_survived,distance_m,coverage_cells,map_cells,net_displacement_m,return";
-
-/// Appends the rows of one scenario to `episodes.csv` text.
-pub fn episodes_csv_rows(r: &ScenarioResult, out: &mut String) {
-    for e in &r.episodes {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{:.6},{}",
-            r.policy,
-            r.scenario.name,
-            e.maze_seed,
-            e.index,
-            e.seed,
-            e.start.x,
-            e.start.y,
-            e.start.theta,
-            e.steps_survived,
-            e.steps_total,
-            e.collided,
-            e.seconds_survived,
-            e.distance,
-            e.coverage_cells,
-            e.map_cells,
-            e.net_displacement,
-            e.episode_return
-        );
-    }
-}

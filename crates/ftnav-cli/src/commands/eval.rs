@@ -8,9 +8,7 @@ use crate::output::{write_atomic, write_json};
 use crate::progress;
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
-use ftnav_report::results::{
-    episodes_csv_rows, summarize_scenario, ResultEntry, EPISODES_CSV_HEADER,
-};
+use ftnav_report::results::{episodes_csv, summarize_scenario, ResultEntry};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::Serialize;
@@ -160,11 +158,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
             threads: pool.current_num_threads(),
         },
     };
-    let mut csv = String::from(EPISODES_CSV_HEADER);
-    csv.push('\n');
-    for r in test.iter().chain(&held) {
-        episodes_csv_rows(r, &mut csv);
-    }
+    let csv = episodes_csv(test.iter().chain(&held));
     let trajectories: Vec<TrajectoryGroup> = test
         .iter()
         .map(|r| TrajectoryGroup {
