@@ -34,6 +34,12 @@ impl fmt::Display for CliError {
     }
 }
 
+impl From<ftnav_report::experiment::ExperimentError> for CliError {
+    fn from(e: ftnav_report::experiment::ExperimentError) -> Self {
+        CliError::Failure(e.into())
+    }
+}
+
 impl From<anyhow::Error> for CliError {
     fn from(e: anyhow::Error) -> Self {
         CliError::Failure(e)

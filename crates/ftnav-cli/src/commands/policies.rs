@@ -2,10 +2,8 @@
 //! policy files.
 
 use crate::error::{input, CliResult};
-use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::PolicyFile;
-use ftnav_learn::policy::reactive::Reactive;
-use ftnav_learn::policy::{Named, Policy};
+use ftnav_learn::policy::{BuiltIn, Named, Policy};
 use std::path::Path;
 
 /// The built-in policy names.
@@ -59,6 +57,20 @@ pub fn shipped_training_csv(name: &str) -> Option<&'static str> {
         .map(|(_, _, csv)| *csv)
 }
 
+/// A shipped learned policy with its training history, for the experiment.
+pub fn shipped_learned(name: &str) -> CliResult<ftnav_report::experiment::Learned> {
+    let file = shipped(name).ok_or_else(|| input(format!("no shipped policy `{name}`")))?;
+    let path = format!("policies/{name}.training.csv");
+    let text = shipped_training_csv(name).unwrap_or_default();
+    let history =
+        ftnav_learn::history::read_training_csv(text, &path).map_err(|e| input(e.to_string()))?;
+    Ok(ftnav_report::experiment::Learned {
+        file,
+        history,
+        source: format!("shipped policies/{name}.json"),
+    })
+}
+
 /// Parses a comma-separated `--policy` list.
 pub fn resolve_policies(list: &str) -> CliResult<Vec<Box<dyn Policy>>> {
     list.split(',').map(str::trim).map(resolve_policy).collect()
@@ -66,10 +78,8 @@ pub fn resolve_policies(list: &str) -> CliResult<Vec<Box<dyn Policy>>> {
 
 /// One policy by name or policy-file path.
 pub fn resolve_policy(name: &str) -> CliResult<Box<dyn Policy>> {
-    match name {
-        "braitenberg" => return Ok(Box::new(Braitenberg::default())),
-        "reactive" => return Ok(Box::new(Reactive::default())),
-        _ => {}
+    if let Some(b) = BuiltIn::parse(name) {
+        return Ok(b.policy());
     }
     if let Some(file) = shipped(name) {
         return Ok(Box::new(Named::new(name, file.policy())));
@@ -98,7 +108,7 @@ pub fn resolve_policy_file(name: &str) -> CliResult<(PolicyFile, String)> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    if matches!(name, "braitenberg" | "reactive") {
+    if BuiltIn::parse(name).is_some() {
         return Err(input(format!(
             "--policy: `{name}` is not a learned policy; valid: {}, or a policy file (FILE.json)",
             learned()

@@ -2,19 +2,18 @@
 //! training (checkpoints, progress bars) and evaluation, its files written to `--out`.
 
 use super::eval::run_protocol;
-use super::policies::{shipped, shipped_training_csv};
+use super::policies::shipped_learned;
 use super::train::train_in_dir;
 use super::{prepare_out_dir, thread_pool};
 use crate::cli::ReproduceArgs;
-use crate::error::{input, CliError, CliResult};
+use crate::error::{CliError, CliResult};
 use crate::output::write_json;
 use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
-use ftnav_learn::history::read_training_csv;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
 use ftnav_learn::train::TrainConfig;
-use ftnav_report::experiment::{self, ExperimentError, Host, Learned, Study};
+use ftnav_report::experiment::{self, Host, Learned, Study};
 use ftnav_report::report::write_report;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
@@ -23,12 +22,6 @@ use ftnav_sim::faults::FaultScenario;
 struct Cli<'a> {
     args: &'a ReproduceArgs,
     pool: rayon::ThreadPool,
-}
-
-impl From<ExperimentError> for CliError {
-    fn from(e: ExperimentError) -> Self {
-        CliError::Failure(e.into())
-    }
 }
 
 impl Host for Cli<'_> {
@@ -43,16 +36,7 @@ impl Host for Cli<'_> {
     ) -> CliResult<Learned> {
         let name = preset.policy_name(arch);
         if self.args.pretrained {
-            let path = format!("policies/{name}.training.csv");
-            let file = shipped(name).ok_or_else(|| input(format!("no shipped policy {name}")))?;
-            let text = shipped_training_csv(name).unwrap_or_default();
-            let history = read_training_csv(text, &path).map_err(|e| input(e.to_string()))?;
-            let source = format!("shipped policies/{name}.json");
-            return Ok(Learned {
-                file,
-                history,
-                source,
-            });
+            return shipped_learned(name);
         }
         let dir = self
             .args

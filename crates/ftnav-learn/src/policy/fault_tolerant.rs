@@ -171,7 +171,7 @@ impl FaultTolerantPolicy {
 
 impl Policy for FaultTolerantPolicy {
     fn name(&self) -> &str {
-        "fault-tolerant"
+        super::file::Architecture::FaultTolerant.name()
     }
 
     fn step_seconds(&self) -> f64 {

@@ -89,7 +89,7 @@ impl SimplePolicy {
 
 impl Policy for SimplePolicy {
     fn name(&self) -> &str {
-        "simple"
+        super::file::Architecture::Simple.name()
     }
 
     fn step_seconds(&self) -> f64 {
