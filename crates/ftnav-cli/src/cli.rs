@@ -25,8 +25,8 @@ pub enum Command {
     ///
     /// Runs N episodes from random start poses in one fixed test maze (and optionally in
     /// held-out mazes) for every (policy, fault scenario), in parallel; the results are
-    /// bit-identical for any thread count. Writes DIR/results.json, DIR/episodes.csv and
-    /// DIR/trajectories.json.
+    /// bit-identical for any thread count. Writes DIR/results.json, DIR/episodes.csv,
+    /// DIR/trajectories.json and DIR/replay.json (the recorded episodes, for `ftnav replay`).
     Eval(EvalArgs),
     /// Train a learned policy with CMA-ES under a training preset (`ftnav` by default, or
     /// `paper`, the paper's settings).
@@ -41,9 +41,17 @@ pub enum Command {
     /// and `paper` (or takes the shipped ones with --pretrained), evaluates them, the
     /// Braitenberg vehicle and the reactive controller in all seven fault scenarios on the
     /// test maze and held-out mazes, runs the arena transfer experiments and the
-    /// robustness study, and writes DIR/report.html, DIR/figures/, DIR/results.json and
-    /// the claims table with a verdict per preset.
+    /// robustness study, and writes DIR/report.html (with an episode replay), DIR/figures/,
+    /// DIR/results.json, DIR/replay.json and the claims table with a verdict per preset.
     Reproduce(ReproduceArgs),
+    /// Write the recorded episodes of an `eval` or `reproduce` output as an interactive
+    /// replay page.
+    ///
+    /// Reads DIR/replay.json and writes one self-contained HTML file (inline script and
+    /// styles, nothing fetched): walls, the robot, its sensor cones at the measured ranges,
+    /// the trail and the reward grid, with a timeline, play/pause, speed and pickers for the
+    /// policy, the fault scenario and the episode.
+    Replay(ReplayArgs),
     /// Export a learned policy as C99 (and an Arduino sketch for the mBot).
     ///
     /// Writes DIR/ftnav_policy.h and DIR/ftnav_policy.c (target c), plus
@@ -331,4 +339,18 @@ pub struct ExportArgs {
     /// Output folder (created if missing). For the Arduino IDE name it ftnav_robot.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+/// Options of `ftnav replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The --out folder of `ftnav eval` or `ftnav reproduce` (it holds replay.json).
+    #[arg(long, value_name = "DIR")]
+    pub from: PathBuf,
+    /// The page to write.
+    #[arg(long, value_name = "FILE.html", default_value = "replay.html")]
+    pub out: PathBuf,
+    /// Print nothing.
+    #[arg(long)]
+    pub quiet: bool,
 }

@@ -11,6 +11,7 @@ use ftnav_sim::coverage::CoverageGrid;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
 use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::geom::Pose;
+use ftnav_sim::record::MoveLog;
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::world::World;
 use rayon::prelude::*;
@@ -126,6 +127,9 @@ pub struct ScenarioResult {
     pub coverage_map: CoverageGrid,
     /// The first recorded trajectories.
     pub trajectories: Vec<Trajectory>,
+    /// The move logs of the same episodes as `trajectories`, in the same order (for
+    /// replays).
+    pub move_logs: Vec<MoveLog>,
 }
 
 /// The simulator configuration of an evaluation: episode length and step from the policy.
@@ -145,6 +149,7 @@ struct EpisodeOutput {
     record: EpisodeRecord,
     map: Option<CoverageGrid>,
     trajectory: Option<Trajectory>,
+    moves: Option<MoveLog>,
 }
 
 /// A pose as `[x, y, θ]`, rounded to 0.1 mm and 0.1 mrad (figures need no more; it keeps
@@ -171,6 +176,7 @@ fn run_episode(
     // test maze's maps are summed into the coverage figure.
     env.set_record_map(true);
     env.set_record_trace(record_trajectory);
+    env.set_record_moves(record_trajectory);
     let seed = derive_seed(protocol.seed, &[world.seed, u64::from(index)]);
     let opts = ResetOptions {
         seed,
@@ -218,10 +224,16 @@ fn run_episode(
         poses: env.trace().unwrap_or(&[]).iter().map(pose3).collect(),
         readings_at,
     });
+    let moves = if record_trajectory {
+        env.moves().cloned()
+    } else {
+        None
+    };
     Ok(EpisodeOutput {
         record,
         map: keep_map.then(|| env.coverage_map().cloned()).flatten(),
         trajectory,
+        moves,
     })
 }
 
@@ -274,7 +286,9 @@ pub fn evaluate(
         CoverageGrid::new(first.bounds(), cfg.reward.map_cols, cfg.reward.map_rows);
     let mut episodes = Vec::with_capacity(outputs.len());
     let mut trajectories = Vec::new();
+    let mut move_logs = Vec::new();
     for out in outputs {
+        move_logs.extend(out.moves);
         if let Some(m) = &out.map {
             coverage_map.accumulate(m);
         }
@@ -291,5 +305,6 @@ pub fn evaluate(
         episodes,
         coverage_map,
         trajectories,
+        move_logs,
     })
 }

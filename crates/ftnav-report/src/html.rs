@@ -1,6 +1,12 @@
 //! A self-contained HTML report: one file with inline CSS and inline SVG figures, no
 //! scripts and no external resources, readable offline and printable.
 //!
+//! Two opt-ins for reports that carry an interactive part (the episode replay): markup
+//! made by this crate added as it is (`Section::raw_html`), and figures embedded
+//! gzip-compressed and base64-encoded, inflated by a few lines of inline script with the
+//! browser's own `DecompressionStream` ([`HtmlReport::compress_figures`]; without
+//! JavaScript the figure's SVG file beside the report is shown instead).
+//!
 //! Build it top-down: [`HtmlReport::new`], then paragraphs and [`HtmlReport::section`]s
 //! holding paragraphs, [`Table`]s, figures, preformatted blocks, lists and subsections;
 //! [`HtmlReport::render`] gives the text and [`HtmlReport::write`] writes it atomically.
@@ -191,7 +197,14 @@ impl Table {
 enum Block {
     Paragraph(String),
     Table(Table),
-    Figure { svg: String, caption: String },
+    Figure {
+        svg: String,
+        caption: String,
+        /// The SVG file's name, for the fallback of a compressed figure.
+        file: Option<String>,
+    },
+    /// Trusted markup made by this crate, added as it is.
+    Raw(String),
     Pre(String),
     List(Vec<String>),
 }
@@ -227,9 +240,14 @@ impl Section {
     /// Appends a figure (its SVG inlined) with a caption ("Figure n. caption").
     pub fn figure(&mut self, figure: &Figure, caption: impl Into<String>) -> &mut Self {
         let svg = inline_svg(&figure.svg);
+        let file = figure
+            .svg_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned());
         self.blocks.push(Block::Figure {
             svg,
             caption: caption.into(),
+            file,
         });
         self
     }
@@ -241,8 +259,15 @@ impl Section {
         self.blocks.push(Block::Figure {
             svg: inline_svg(svg),
             caption: caption.into(),
+            file: None,
         });
         Ok(self)
+    }
+
+    /// Appends markup made by this crate (the replay viewer), not escaped.
+    pub(crate) fn raw_html(&mut self, html: String) -> &mut Self {
+        self.blocks.push(Block::Raw(html));
+        self
     }
 
     /// Appends preformatted text (e.g. the command line), shown verbatim.
@@ -302,6 +327,7 @@ fn inline_svg(svg: &str) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HtmlReport {
     title: String,
+    compress_figures: bool,
     intro: Vec<Block>,
     sections: Vec<Section>,
 }
@@ -318,6 +344,7 @@ td.num{text-align:right;font-variant-numeric:tabular-nums}\
 td.reproduced{background:#dcf1d8}td.not-reproduced{background:#f8d7d4}\
 td.partial{background:#fbefc9}\
 figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;display:block}\
+figure img{max-width:100%}\
 figcaption{font-size:.95em;color:#444;margin-top:.4em}\
 pre{background:#f4f4f4;padding:.7em;overflow-x:auto;white-space:pre-wrap}\
 @media print{nav{display:none}figure,table{break-inside:avoid}}";
@@ -325,6 +352,24 @@ pre{background:#f4f4f4;padding:.7em;overflow-x:auto;white-space:pre-wrap}\
 struct Counters {
     figures: usize,
     tables: usize,
+    /// Figures are embedded compressed.
+    compress: bool,
+}
+
+/// Inflates every `div[data-svgz]` (a base64 gzip-compressed SVG) in place.
+const INFLATE_FIGURES_JS: &str = "(function(){document.querySelectorAll('div[data-svgz]')\
+.forEach(function(d){var b=atob(d.getAttribute('data-svgz'));var u=new Uint8Array(b.length);\
+for(var i=0;i<b.length;i++){u[i]=b.charCodeAt(i);}new Response(new Blob([u]).stream()\
+.pipeThrough(new DecompressionStream('gzip'))).text().then(function(t){d.innerHTML=t;\
+d.removeAttribute('data-svgz');});});}());";
+
+/// The SVG gzip-compressed, base64-encoded.
+fn compressed(svg: &str) -> String {
+    use base64::Engine as _;
+    use std::io::Write as _;
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    gz.write_all(svg.as_bytes()).expect("writing to memory");
+    base64::engine::general_purpose::STANDARD.encode(gz.finish().expect("writing to memory"))
 }
 
 impl HtmlReport {
@@ -332,9 +377,19 @@ impl HtmlReport {
     pub fn new(title: impl Into<String>) -> Self {
         HtmlReport {
             title: title.into(),
+            compress_figures: false,
             intro: Vec::new(),
             sections: Vec::new(),
         }
+    }
+
+    /// Embeds the figures gzip-compressed (base64) and adds the script that inflates them
+    /// when the page opens; a figure added with [`Section::figure`] falls back to its SVG
+    /// file in `figures/` without JavaScript. Figures' markup is mostly repeated
+    /// attributes, so this makes a report with many figures several times smaller.
+    pub fn compress_figures(&mut self) -> &mut Self {
+        self.compress_figures = true;
+        self
     }
 
     /// Appends a paragraph before the first section.
@@ -364,6 +419,7 @@ impl HtmlReport {
         let mut n = Counters {
             figures: 0,
             tables: 0,
+            compress: self.compress_figures,
         };
         for b in &self.intro {
             render_block(b, &mut n, &mut out);
@@ -376,6 +432,9 @@ impl HtmlReport {
         let mut next = ids.iter();
         for s in &self.sections {
             render_section(s, 2, &mut next, &mut n, &mut out);
+        }
+        if self.compress_figures {
+            let _ = writeln!(out, "<script>{INFLATE_FIGURES_JS}</script>");
         }
         out.push_str("</body>\n</html>\n");
         out
@@ -491,15 +550,31 @@ fn render_block(b: &Block, n: &mut Counters, out: &mut String) {
             }
             out.push_str("</ul>\n");
         }
-        Block::Figure { svg, caption } => {
+        Block::Figure { svg, caption, file } => {
             n.figures += 1;
+            let body = if n.compress {
+                let fallback = file.as_deref().map_or(String::new(), |f| {
+                    format!(
+                        "<noscript><img src=\"figures/{}\" alt=\"{}\"></noscript>",
+                        escape(f),
+                        escape(caption)
+                    )
+                });
+                format!(
+                    "<div class=\"svgz\" data-svgz=\"{}\">{fallback}</div>",
+                    compressed(svg)
+                )
+            } else {
+                svg.clone()
+            };
             let _ = writeln!(
                 out,
-                "<figure>\n{svg}\n<figcaption><strong>Figure {}.</strong> {}</figcaption>\n</figure>",
+                "<figure>\n{body}\n<figcaption><strong>Figure {}.</strong> {}</figcaption>\n</figure>",
                 n.figures,
                 escape(caption)
             );
         }
+        Block::Raw(html) => out.push_str(html),
         Block::Table(t) => {
             n.tables += 1;
             render_table(t, n.tables, out);

@@ -10,10 +10,12 @@
 //! | [`results`] | the per-(policy, fault) summaries of `results.json` and `episodes.csv` |
 //! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival bars (SVG + PNG) |
 //! | [`html`] | the self-contained HTML report |
+//! | [`replay`] | recorded episodes (`replay.json`) and the interactive replay viewer |
 
 pub mod claims;
 pub mod figures;
 pub mod html;
+pub mod replay;
 pub mod report;
 pub mod results;
 pub mod stats;

@@ -768,6 +768,8 @@ pub fn write_report(
     }
     s.table(t);
 
+    crate::replay::add_report_section(&mut report, &data.sim, maze, test);
+
     let s = report.section("How this report was made");
     s.pre(data.command_line.join(" "));
     s.paragraph("All numbers are in results.json beside this file; every figure is in figures/ as SVG and PNG.");

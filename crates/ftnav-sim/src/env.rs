@@ -22,6 +22,7 @@ use crate::config::{check_int, check_range, load_toml, load_toml_over, ConfigErr
 use crate::coverage::CoverageGrid;
 use crate::faults::FaultSpec;
 use crate::geom::Pose;
+use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
 use crate::reward::{Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
@@ -284,6 +285,7 @@ pub struct Env {
     last: Step,
     done: bool,
     trace: Option<Vec<Pose>>,
+    moves: Option<Box<MoveLog>>,
     start: Pose,
     tally: StepTally,
     /// Signed distance driven along the heading (the mean of the two wheels' travel).
@@ -328,6 +330,7 @@ impl Env {
             last: zero_step,
             done: true,
             trace: None,
+            moves: None,
             start: Pose::default(),
             tally: StepTally::default(),
             forward_distance: 0.0,
@@ -383,6 +386,19 @@ impl Env {
         if on != self.trace.is_some() {
             self.trace = on.then(Vec::new);
         }
+    }
+
+    /// Turns the move log (poses every [`crate::record::SAMPLE_SECONDS`], readings,
+    /// commands and rewards of every move, for replays) on or off; off by default.
+    pub fn set_record_moves(&mut self, on: bool) {
+        if on != self.moves.is_some() {
+            self.moves = on.then(Box::default);
+        }
+    }
+
+    /// The move log of the current episode, if recording.
+    pub fn moves(&self) -> Option<&MoveLog> {
+        self.moves.as_deref()
     }
 
     /// The fine coverage map of the current episode, if recorded.
@@ -492,6 +508,9 @@ impl Env {
             t.clear();
             t.push(pose);
         }
+        if let Some(log) = self.moves.as_deref_mut() {
+            log.restart(pose, self.coverage.visits().len());
+        }
         self.start = pose;
         self.forward_distance = 0.0;
         self.farthest = 0.0;
@@ -505,6 +524,9 @@ impl Env {
             truncated: false,
             info,
         };
+        if self.moves.is_some() {
+            self.record_move(MoveKind::Start, [0, 0], 0.0);
+        }
         Ok(observation)
     }
 
@@ -533,6 +555,7 @@ impl Env {
             return self.last;
         }
         let cmd = cmd.clamped(self.cfg.robot.max_command);
+        let elapsed_before = self.elapsed;
         let moved = self.advance(cmd, seconds);
         self.tally.add(cmd, seconds);
         if policy_step {
@@ -559,7 +582,38 @@ impl Env {
             truncated,
             info,
         };
+        if self.moves.is_some() {
+            let kind = if policy_step {
+                MoveKind::PolicyStep
+            } else {
+                MoveKind::Perception
+            };
+            let moved_seconds = self.elapsed - elapsed_before;
+            self.record_move(kind, [cmd.left, cmd.right], moved_seconds);
+        }
         self.last
+    }
+
+    /// Appends the last step to the move log.
+    fn record_move(&mut self, kind: MoveKind, command: [i32; 2], seconds: f64) {
+        let Some(log) = self.moves.as_deref_mut() else {
+            return;
+        };
+        let s = &self.last;
+        let record = MoveRecord {
+            kind,
+            command,
+            seconds,
+            reward: s.reward,
+            pose: s.info.pose,
+            readings: s.info.readings,
+            true_ranges: s.info.true_ranges,
+            working: s.observation.working,
+            coverage_cells: s.info.coverage_cells,
+            collided: s.info.collided,
+            samples_end: 0,
+        };
+        log.finish_move(record, self.coverage.visits());
     }
 
     /// Moves the robot for `seconds` with `cmd`. Updates the pose, wheel speeds, distance
@@ -578,6 +632,7 @@ impl Env {
         let coverage = &mut self.coverage;
         let map = &mut self.map;
         let trace = &mut self.trace;
+        let mut log = self.moves.as_deref_mut();
         let mut pose = self.state.pose;
         let mut collided = false;
         let mut distance = 0.0;
@@ -599,6 +654,9 @@ impl Env {
                     }
                     None => (path, end, piece.duration),
                 };
+                if let Some(log) = log.as_deref_mut() {
+                    log.sample_piece(&pose, piece.speeds, robot.axle_track, dt);
+                }
                 distance += path.length();
                 wheel_dist[0] += piece.speeds[0] * dt;
                 wheel_dist[1] += piece.speeds[1] * dt;

@@ -29,6 +29,7 @@ pub mod coverage;
 pub mod env;
 pub mod faults;
 pub mod geom;
+pub mod record;
 pub mod reward;
 pub mod rng;
 pub mod robot;

@@ -8,6 +8,7 @@ use crate::output::{write_atomic, write_json};
 use crate::progress;
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
+use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::results::{
     episodes_csv_rows, summarize_scenario, ResultEntry, EPISODES_CSV_HEADER,
 };
@@ -175,6 +176,8 @@ pub fn run(args: &EvalArgs) -> CliResult {
         })
         .collect();
     write_json(&args.out.join("trajectories.json"), &trajectories)?;
+    let replay = ReplayData::from_results(&sim, &worlds[0], &test);
+    write_atomic(&args.out.join(replay::FILE_NAME), replay.to_json().as_bytes())?;
     write_atomic(&args.out.join("episodes.csv"), csv.as_bytes())?;
     write_json(&args.out.join("results.json"), &file)?;
     if !args.quiet {

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod eval;
 pub mod export;
 pub mod policies;
+pub mod replay;
 pub mod reproduce;
 pub mod train;
 
@@ -20,6 +21,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Train(args) => train::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Replay(args) => replay::run(&args),
     }
 }
 

@@ -6,7 +6,7 @@ use super::train::{drive, resume_or_start, DriveOutcome};
 use super::{prepare_out_dir, thread_pool};
 use crate::cli::{ReproduceArgs, DEFAULT_TEST_MAZE_SEED};
 use crate::error::{input, CliError, CliResult};
-use crate::output::write_json;
+use crate::output::{write_atomic, write_json};
 use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
@@ -20,6 +20,7 @@ use ftnav_report::claims::{
 use ftnav_report::report::{
     write_report, NoiseLevel, PolicySource, PresetInfo, ReproduceData, Settings, TrainingRun,
 };
+use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::results::{summarize_scenario, ResultEntry};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
@@ -460,6 +461,8 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     write_report(&data, &test, &transfer, &worlds[0], &args.out)
         .map_err(|e| CliError::Failure(e.into()))?;
     write_json(&args.out.join("results.json"), &data)?;
+    let replay = ReplayData::from_results(&sim, &worlds[0], &test);
+    write_atomic(&args.out.join(replay::FILE_NAME), replay.to_json().as_bytes())?;
     if !args.quiet {
         let reproduced = data
             .claims

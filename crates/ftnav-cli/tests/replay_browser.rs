@@ -1,0 +1,525 @@
+//! The replay viewer in a real browser: headless Chromium driven over the DevTools
+//! protocol (a WebSocket, a handful of commands).
+//!
+//! Runs `ftnav eval` and `ftnav replay`, opens the page, fails on any console error or
+//! uncaught exception, moves the timeline to given moves and checks that the robot is drawn
+//! at the pose `trajectories.json` recorded there (read back from the page: the robot's SVG
+//! transform and its position on screen), switches policy and fault scenario, checks that a
+//! collided episode ends at its contact pose marked as a collision, and saves a screenshot
+//! that must not be blank. Then opens the report of `ftnav reproduce --quick --pretrained`.
+//!
+//! Needs `chromium` (Debian package `chromium`; `.ci/run` installs it); without it the test
+//! fails in CI (`CI` set) and is skipped with a message elsewhere.
+
+use base64::Engine as _;
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+use tungstenite::stream::MaybeTlsStream;
+use tungstenite::{Message, WebSocket};
+
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
+}
+
+/// The Chromium binary: `FTNAV_CHROMIUM`, else `chromium` or `chromium-browser` on PATH.
+/// Panics in CI when there is none.
+fn chromium() -> Option<PathBuf> {
+    let found = std::env::var_os("FTNAV_CHROMIUM")
+        .map(PathBuf::from)
+        .or_else(|| {
+            let paths = std::env::var_os("PATH")?;
+            std::env::split_paths(&paths).find_map(|dir| {
+                ["chromium", "chromium-browser"]
+                    .iter()
+                    .map(|n| dir.join(n))
+                    .find(|p| p.is_file())
+            })
+        });
+    if found.is_none() {
+        let msg = "chromium missing (Debian: apt-get install chromium)";
+        assert!(!in_ci(), "{msg}");
+        eprintln!("skipped: {msg}");
+    }
+    found
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ftnav-browser-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ftnav(args: &[&str]) -> Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_ftnav"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "ftnav {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// A headless Chromium with one page, attached over the DevTools protocol.
+struct Browser {
+    child: Child,
+    ws: WebSocket<MaybeTlsStream<TcpStream>>,
+    session: String,
+    next_id: u64,
+    /// Console errors and uncaught exceptions seen so far.
+    errors: Vec<String>,
+    _profile: PathBuf,
+}
+
+impl Browser {
+    fn launch(binary: &Path, profile: PathBuf) -> Browser {
+        let mut child = Command::new(binary)
+            .args([
+                "--headless=new",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--no-first-run",
+                "--no-default-browser-check",
+                "--hide-scrollbars",
+                "--force-device-scale-factor=1",
+                "--window-size=1280,1100",
+                "--remote-debugging-port=0",
+                "about:blank",
+            ])
+            .arg(format!("--user-data-dir={}", profile.display()))
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start chromium");
+        // Chromium prints "DevTools listening on ws://…" on stderr once it is ready.
+        let stderr = child.stderr.take().unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if let Some(i) = line.find("ws://") {
+                    let _ = tx.send(line[i..].trim().to_string());
+                }
+            }
+        });
+        let url = rx
+            .recv_timeout(Duration::from_secs(60))
+            .expect("chromium did not print its DevTools address within 60 s");
+        let (ws, _) = tungstenite::connect(url.as_str()).expect("connect to DevTools");
+        if let MaybeTlsStream::Plain(s) = ws.get_ref() {
+            s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+        }
+        let mut b = Browser {
+            child,
+            ws,
+            session: String::new(),
+            next_id: 0,
+            errors: Vec::new(),
+            _profile: profile,
+        };
+        let targets = b.call("Target.getTargets", json!({}));
+        let page = targets["targetInfos"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["type"] == "page")
+            .expect("a page target")["targetId"]
+            .clone();
+        let attached = b.call(
+            "Target.attachToTarget",
+            json!({"targetId": page, "flatten": true}),
+        );
+        b.session = attached["sessionId"].as_str().unwrap().to_string();
+        for domain in ["Runtime.enable", "Log.enable", "Page.enable"] {
+            b.call(domain, json!({}));
+        }
+        b
+    }
+
+    /// Sends a command (to the page once attached) and waits for its answer, noting the
+    /// errors among the events that arrive meanwhile.
+    fn call(&mut self, method: &str, params: Value) -> Value {
+        self.next_id += 1;
+        let id = self.next_id;
+        let mut msg = json!({"id": id, "method": method, "params": params});
+        if !self.session.is_empty() {
+            msg["sessionId"] = json!(self.session);
+        }
+        self.ws
+            .send(Message::text(msg.to_string()))
+            .expect("send to DevTools");
+        loop {
+            let m = self.ws.read().expect("read from DevTools");
+            let Message::Text(text) = m else { continue };
+            let v: Value = serde_json::from_str(text.as_str()).unwrap();
+            if v["id"] == json!(id) {
+                assert!(v.get("error").is_none(), "{method}: {}", v["error"]);
+                return v["result"].clone();
+            }
+            self.note_event(&v);
+        }
+    }
+
+    fn note_event(&mut self, v: &Value) {
+        let p = &v["params"];
+        match v["method"].as_str() {
+            Some("Runtime.exceptionThrown") => self.errors.push(format!(
+                "exception: {}",
+                p["exceptionDetails"]["exception"]["description"]
+                    .as_str()
+                    .or(p["exceptionDetails"]["text"].as_str())
+                    .unwrap_or("?")
+            )),
+            Some("Runtime.consoleAPICalled")
+                if matches!(p["type"].as_str(), Some("error" | "assert")) =>
+            {
+                self.errors.push(format!("console.{}: {}", p["type"], p["args"]));
+            }
+            Some("Log.entryAdded") if p["entry"]["level"] == "error" => self
+                .errors
+                .push(format!("log: {}", p["entry"]["text"].as_str().unwrap_or("?"))),
+            _ => {}
+        }
+    }
+
+    /// Evaluates `expr` in the page (awaiting a promise) and returns its value.
+    fn eval(&mut self, expr: &str) -> Value {
+        let r = self.call(
+            "Runtime.evaluate",
+            json!({"expression": expr, "returnByValue": true, "awaitPromise": true}),
+        );
+        assert!(
+            r.get("exceptionDetails").is_none(),
+            "{expr}: {}",
+            r["exceptionDetails"]
+        );
+        r["result"]["value"].clone()
+    }
+
+    /// Polls `expr` until it is true (60 s at most).
+    fn wait_for(&mut self, expr: &str) {
+        let start = Instant::now();
+        while self.eval(expr) != json!(true) {
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "timed out waiting for {expr}"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn open(&mut self, file: &Path) {
+        let url = format!("file://{}", file.canonicalize().unwrap().display());
+        self.call("Page.navigate", json!({ "url": url }));
+        self.wait_for("document.readyState === 'complete'");
+    }
+
+    fn screenshot(&mut self) -> Vec<u8> {
+        let r = self.call("Page.captureScreenshot", json!({"format": "png"}));
+        base64::engine::general_purpose::STANDARD
+            .decode(r["data"].as_str().unwrap())
+            .unwrap()
+    }
+
+    fn assert_no_errors(&mut self, what: &str) {
+        // A last round trip collects the events still in flight.
+        self.eval("1");
+        assert!(self.errors.is_empty(), "{what}: {:#?}", self.errors);
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Selects `value` in the picker `id` as a user would (a change event), then waits until
+/// the episode is drawn.
+fn pick(b: &mut Browser, id: &str, value: &str) {
+    let set = format!(
+        "(() => {{ const s = document.getElementById('{id}'); \
+         const o = [...s.options].find(o => o.value === {value:?} || o.text === {value:?}); \
+         if (!o) return false; s.value = o.value; \
+         s.dispatchEvent(new Event('change')); return true; }})()"
+    );
+    assert_eq!(b.eval(&set), json!(true), "no option {value} in #{id}");
+    b.wait_for("document.getElementById('ftnav-replay').dataset.state === 'ready'");
+}
+
+/// Moves the timeline to move `k` (an input event on the slider) and returns what the page
+/// drew: the robot's transform (x, y, heading) and its centre on screen with the world
+/// point (x, y) mapped to the screen through the maze's outline.
+fn seek(b: &mut Browser, k: usize) -> Value {
+    b.eval(&format!(
+        "(() => {{ const s = document.getElementById('rp-slider'); s.value = '{k}'; \
+         s.dispatchEvent(new Event('input')); \
+         const root = document.getElementById('ftnav-replay'); \
+         const m = document.getElementById('rp-robot').transform.baseVal.consolidate().matrix; \
+         const body = document.getElementById('rp-body').getBoundingClientRect(); \
+         const walls = document.getElementById('rp-walls').getBoundingClientRect(); \
+         return {{ move: Number(root.dataset.move), collision: root.dataset.collision, \
+           badge: !!document.getElementById('rp-collision'), \
+           x: m.e, y: m.f, theta: Math.atan2(m.b, m.a), \
+           screen: [body.left + body.width / 2, body.top + body.height / 2], \
+           walls: [walls.left, walls.top, walls.width, walls.height], \
+           max: Number(s.max) }}; }})()"
+    ))
+}
+
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    d.min(std::f64::consts::TAU - d)
+}
+
+/// Checks the drawn robot against a recorded pose `[x, y, θ]` in a world of `bounds`.
+fn assert_drawn_at(drawn: &Value, pose: &[f64], bounds: [f64; 4], what: &str) {
+    let (x, y, th) = (
+        drawn["x"].as_f64().unwrap(),
+        drawn["y"].as_f64().unwrap(),
+        drawn["theta"].as_f64().unwrap(),
+    );
+    assert!(
+        (x - pose[0]).abs() < 1.5e-3 && (y - pose[1]).abs() < 1.5e-3,
+        "{what}: robot drawn at ({x}, {y}), recorded ({}, {})",
+        pose[0],
+        pose[1]
+    );
+    assert!(
+        angle_diff(th, pose[2]) < 2e-3,
+        "{what}: heading {th}, recorded {}",
+        pose[2]
+    );
+    // On screen: the world maps linearly onto the maze outline's box (y up).
+    let w: Vec<f64> = drawn["walls"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let sx = w[0] + (pose[0] - bounds[0]) / (bounds[2] - bounds[0]) * w[2];
+    let sy = w[1] + (bounds[3] - pose[1]) / (bounds[3] - bounds[1]) * w[3];
+    let s = drawn["screen"].as_array().unwrap();
+    let (px, py) = (s[0].as_f64().unwrap(), s[1].as_f64().unwrap());
+    assert!(
+        (px - sx).abs() < 1.5 && (py - sy).abs() < 1.5,
+        "{what}: robot on screen at ({px:.1}, {py:.1}), the pose maps to ({sx:.1}, {sy:.1})"
+    );
+}
+
+/// The recorded trajectories of `eval`, by (policy, fault).
+fn trajectories(dir: &Path) -> Vec<Value> {
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("trajectories.json")).unwrap())
+            .unwrap();
+    v.as_array().unwrap().clone()
+}
+
+fn group<'a>(ts: &'a [Value], policy: &str, fault: &str) -> &'a Value {
+    ts.iter()
+        .find(|g| g["policy"] == policy && g["fault"] == fault)
+        .unwrap_or_else(|| panic!("no trajectories of {policy} / {fault}"))
+}
+
+fn pose(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// A decoded screenshot: width, height, RGBA.
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut reader = png::Decoder::new(bytes).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf
+            .chunks(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        other => panic!("unexpected screenshot colour type {other:?}"),
+    };
+    (info.width, info.height, rgba)
+}
+
+#[test]
+fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
+    let Some(binary) = chromium() else { return };
+    let dir = tmp("eval");
+    let d = dir.to_str().unwrap();
+    ftnav(&[
+        "eval",
+        "--out",
+        d,
+        "--policy",
+        "fault-tolerant,braitenberg",
+        "--faults",
+        "none,front",
+        "--episodes",
+        "4",
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    let page = dir.join("replay.html");
+    ftnav(&[
+        "replay",
+        "--from",
+        d,
+        "--out",
+        page.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let ts = trajectories(&dir);
+    let replay: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("replay.json")).unwrap()).unwrap();
+    let bounds: [f64; 4] = std::array::from_fn(|i| replay["worlds"][0]["bounds"][i].as_f64().unwrap());
+
+    let mut b = Browser::launch(&binary, dir.join("profile"));
+    b.open(&page);
+    b.wait_for("document.getElementById('ftnav-replay').dataset.state === 'ready'");
+    b.assert_no_errors("opening replay.html");
+
+    // The fault-tolerant policy, no faults, episode 0: 4 moves per policy step (3
+    // perception moves and the movement); the pose after step s is readings_at[s].
+    pick(&mut b, "rp-policy", "fault-tolerant");
+    pick(&mut b, "rp-fault", "none");
+    let ft = &group(&ts, "fault-tolerant", "none")["trajectories"][0];
+    let readings_at = ft["readings_at"].as_array().unwrap();
+    let last_step = readings_at.len() - 1;
+    let first = seek(&mut b, 0);
+    let moves = first["max"].as_u64().unwrap() as usize;
+    for s in [0, 1, 2, 7, last_step] {
+        let k = if s == last_step { moves } else { 4 * s };
+        let drawn = seek(&mut b, k);
+        assert_eq!(drawn["move"], json!(k));
+        assert_drawn_at(
+            &drawn,
+            &pose(&readings_at[s]),
+            bounds,
+            &format!("fault-tolerant/none step {s}"),
+        );
+    }
+
+    // Switch the scenario: Braitenberg with the front sensor dead; a collided episode ends
+    // at its contact pose, marked as a collision, and the move before is not one.
+    pick(&mut b, "rp-policy", "braitenberg");
+    pick(&mut b, "rp-fault", "front");
+    assert_eq!(
+        b.eval("document.getElementById('ftnav-replay').dataset.fault"),
+        json!("front")
+    );
+    let g = group(&ts, "braitenberg", "front");
+    let trs = g["trajectories"].as_array().unwrap();
+    let (i, crash) = trs
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t["collided"] == json!(true))
+        .expect("Braitenberg with the front sensor dead collides in one of 4 episodes");
+    pick(&mut b, "rp-episode", &i.to_string());
+    let ra = crash["readings_at"].as_array().unwrap();
+    let end = seek(&mut b, 0)["max"].as_u64().unwrap() as usize;
+    assert_eq!(end, ra.len() - 1, "one move per Braitenberg step");
+    let last = seek(&mut b, end);
+    assert_eq!(last["collision"], json!("true"));
+    assert_eq!(last["badge"], json!(true));
+    let contact = pose(crash["poses"].as_array().unwrap().last().unwrap());
+    assert_drawn_at(&last, &contact, bounds, "contact pose");
+    assert_drawn_at(&last, &pose(&ra[end]), bounds, "last reading pose");
+    let before = seek(&mut b, end - 1);
+    assert_eq!(before["collision"], json!("false"));
+    assert_drawn_at(
+        &before,
+        &pose(&ra[end - 1]),
+        bounds,
+        "the move before the contact",
+    );
+    // A dead front sensor is drawn as dead.
+    let dead = b.eval(
+        "document.querySelector('#rp-cones polygon[data-sensor=front]').getAttribute('class')",
+    );
+    assert!(dead.as_str().unwrap().contains("dead"), "{dead}");
+
+    // Play a little, then a screenshot: not blank, the robot's colour where it is drawn.
+    b.eval("document.getElementById('rp-play').click()");
+    std::thread::sleep(Duration::from_millis(300));
+    b.eval("document.getElementById('rp-play').click()");
+    let drawn = seek(&mut b, end / 2);
+    let png_bytes = b.screenshot();
+    let shot = dir.join("replay-screenshot.png");
+    std::fs::write(&shot, &png_bytes).unwrap();
+    eprintln!("screenshot: {}", shot.display());
+    let (w, h, rgba) = decode_png(&png_bytes);
+    let mut colours = std::collections::HashSet::new();
+    let mut inked = 0usize;
+    for px in rgba.chunks(4) {
+        colours.insert([px[0], px[1], px[2]]);
+        if px[0] < 200 || px[1] < 200 || px[2] < 200 {
+            inked += 1;
+        }
+    }
+    let share = inked as f64 / f64::from(w * h);
+    assert!(
+        colours.len() > 16 && share > 0.01,
+        "screenshot looks blank: {} colours, {:.2}% inked",
+        colours.len(),
+        100.0 * share
+    );
+    // The robot body's fill (#d9480f) half a radius behind the centre (the heading line
+    // runs forward from it).
+    let s = drawn["screen"].as_array().unwrap();
+    let (cx, cy) = (s[0].as_f64().unwrap(), s[1].as_f64().unwrap());
+    let th = drawn["theta"].as_f64().unwrap();
+    let walls = drawn["walls"].as_array().unwrap();
+    let px_per_m = walls[2].as_f64().unwrap() / (bounds[2] - bounds[0]);
+    let (bx, by) = (
+        cx - 0.045 * px_per_m * th.cos(),
+        cy + 0.045 * px_per_m * th.sin(),
+    );
+    let at = (by.round() as usize * w as usize + bx.round() as usize) * 4;
+    let rgb = &rgba[at..at + 3];
+    assert!(
+        rgb[0] > 170 && rgb[1] < 120 && rgb[2] < 80,
+        "the robot's colour is not at its drawn position ({bx:.0}, {by:.0}): {rgb:?}"
+    );
+    b.assert_no_errors("using replay.html");
+
+    // The report of a quick reproduce: opens without errors, every figure inflates, the
+    // replay is there and draws, and the file stays small.
+    let rdir = tmp("reproduce");
+    ftnav(&[
+        "reproduce",
+        "--quick",
+        "--pretrained",
+        "--quiet",
+        "--out",
+        rdir.to_str().unwrap(),
+    ]);
+    let report = rdir.join("report.html");
+    let size = std::fs::metadata(&report).unwrap().len();
+    assert!(size < 8_000_000, "report.html is {size} bytes");
+    b.open(&report);
+    b.wait_for(
+        "document.getElementById('ftnav-replay').dataset.state === 'ready' && \
+         document.querySelectorAll('div[data-svgz]').length === 0",
+    );
+    let figures = b.eval("document.querySelectorAll('figure svg').length");
+    assert!(figures.as_u64().unwrap() > 100, "{figures} figures drawn");
+    pick(&mut b, "rp-policy", "simple");
+    pick(&mut b, "rp-fault", "sides");
+    let drawn = seek(&mut b, 3);
+    assert_eq!(drawn["move"], json!(3));
+    b.assert_no_errors("opening report.html");
+}
