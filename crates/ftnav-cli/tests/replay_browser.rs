@@ -180,11 +180,13 @@ impl Browser {
             Some("Runtime.consoleAPICalled")
                 if matches!(p["type"].as_str(), Some("error" | "assert")) =>
             {
-                self.errors.push(format!("console.{}: {}", p["type"], p["args"]));
+                self.errors
+                    .push(format!("console.{}: {}", p["type"], p["args"]));
             }
-            Some("Log.entryAdded") if p["entry"]["level"] == "error" => self
-                .errors
-                .push(format!("log: {}", p["entry"]["text"].as_str().unwrap_or("?"))),
+            Some("Log.entryAdded") if p["entry"]["level"] == "error" => self.errors.push(format!(
+                "log: {}",
+                p["entry"]["text"].as_str().unwrap_or("?")
+            )),
             _ => {}
         }
     }
@@ -385,7 +387,8 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
     let ts = trajectories(&dir);
     let replay: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("replay.json")).unwrap()).unwrap();
-    let bounds: [f64; 4] = std::array::from_fn(|i| replay["worlds"][0]["bounds"][i].as_f64().unwrap());
+    let bounds: [f64; 4] =
+        std::array::from_fn(|i| replay["worlds"][0]["bounds"][i].as_f64().unwrap());
 
     let mut b = Browser::launch(&binary, dir.join("profile"));
     b.open(&page);

@@ -92,7 +92,10 @@ impl MoveLog {
 
     /// Closes a move: its end pose and record; `visits` are the reward grid's entry counts.
     pub(crate) fn finish_move(&mut self, mut record: MoveRecord, visits: &[u32]) {
-        self.samples.push(record.pose);
+        // The start pose is already the first sample.
+        if record.kind != MoveKind::Start {
+            self.samples.push(record.pose);
+        }
         record.samples_end = self.samples.len() as u32;
         let index = self.moves.len() as u32;
         for (first, &v) in self.first_visit.iter_mut().zip(visits) {

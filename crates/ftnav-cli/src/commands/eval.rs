@@ -177,7 +177,10 @@ pub fn run(args: &EvalArgs) -> CliResult {
         .collect();
     write_json(&args.out.join("trajectories.json"), &trajectories)?;
     let replay = ReplayData::from_results(&sim, &worlds[0], &test);
-    write_atomic(&args.out.join(replay::FILE_NAME), replay.to_json().as_bytes())?;
+    write_atomic(
+        &args.out.join(replay::FILE_NAME),
+        replay.to_json().as_bytes(),
+    )?;
     write_atomic(&args.out.join("episodes.csv"), csv.as_bytes())?;
     write_json(&args.out.join("results.json"), &file)?;
     if !args.quiet {

@@ -17,10 +17,10 @@ use ftnav_learn::train::{GenerationRecord, TrainConfig, Trainer, Warmup};
 use ftnav_report::claims::{
     claim_table, claims, compare_metric, compare_survival, Claim, ClaimInputs, Comparison,
 };
+use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::report::{
     write_report, NoiseLevel, PolicySource, PresetInfo, ReproduceData, Settings, TrainingRun,
 };
-use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::results::{summarize_scenario, ResultEntry};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
@@ -462,7 +462,10 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         .map_err(|e| CliError::Failure(e.into()))?;
     write_json(&args.out.join("results.json"), &data)?;
     let replay = ReplayData::from_results(&sim, &worlds[0], &test);
-    write_atomic(&args.out.join(replay::FILE_NAME), replay.to_json().as_bytes())?;
+    write_atomic(
+        &args.out.join(replay::FILE_NAME),
+        replay.to_json().as_bytes(),
+    )?;
     if !args.quiet {
         let reproduced = data
             .claims

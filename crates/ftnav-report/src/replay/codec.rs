@@ -104,13 +104,9 @@ pub fn encode_episode(log: &MoveLog) -> String {
     for col in columns {
         words.extend(log.moves.iter().map(col));
     }
-    words.extend(
-        log.first_visit
-            .iter()
-            .map(|v| v.map_or(-1, |i| i as i32)),
-    );
+    words.extend(log.first_visit.iter().map(|v| v.map_or(-1, |i| i as i32)));
     let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-    let mut gz = GzEncoder::new(Vec::new(), Compression::best());
+    let mut gz = GzEncoder::new(Vec::new(), Compression::default());
     gz.write_all(&bytes).expect("writing to memory");
     let packed = gz.finish().expect("writing to memory");
     base64::engine::general_purpose::STANDARD.encode(packed)

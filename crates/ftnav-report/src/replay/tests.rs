@@ -59,7 +59,10 @@ fn an_episode_round_trips_through_the_codec_within_its_quantisation() {
             }
         }
         // The front sensor is dead: it reads the maximum range; ξ says so.
-        assert!(d.moves.iter().all(|m| !m.working[1] && m.working[0] && m.working[2]));
+        assert!(d
+            .moves
+            .iter()
+            .all(|m| !m.working[1] && m.working[0] && m.working[2]));
         assert!(d.moves.iter().all(|m| (m.readings[1] - 4.0).abs() < 1e-9));
         // The moves end where the trajectory's readings were taken.
         let ends: Vec<[f64; 3]> = d.moves.iter().map(|m| m.pose).collect();
@@ -77,7 +80,9 @@ fn an_episode_round_trips_through_the_codec_within_its_quantisation() {
 #[test]
 fn the_fault_tolerant_policy_records_three_perception_moves_per_step() {
     let n = FaultTolerantPolicy::parameter_count();
-    let params: Vec<f64> = (0..n).map(|i| ((i * 37 % 101) as f64 / 101.0 - 0.5) * 0.4).collect();
+    let params: Vec<f64> = (0..n)
+        .map(|i| ((i * 37 % 101) as f64 / 101.0 - 0.5) * 0.4)
+        .collect();
     let r = run(&FaultTolerantPolicy::new(params.into()), "none", 1);
     let log = &r.move_logs[0];
     let kinds: Vec<MoveKind> = log.moves.iter().map(|m| m.kind).collect();
@@ -139,7 +144,10 @@ fn a_replay_file_round_trips_and_bad_files_are_named() {
     assert_eq!(ReplayData::read(&path).unwrap(), data);
     std::fs::write(&path, "{\"format\": 1}").unwrap();
     let e = ReplayData::read(&path).unwrap_err().to_string();
-    assert!(e.contains("replay.json") && e.contains("not a replay file"), "{e}");
+    assert!(
+        e.contains("replay.json") && e.contains("not a replay file"),
+        "{e}"
+    );
     let missing = ReplayData::read(&dir.path().join("nope.json")).unwrap_err();
     assert!(missing.to_string().contains("nope.json"));
     assert!(decode_episode("not base64!").is_err());
@@ -148,11 +156,8 @@ fn a_replay_file_round_trips_and_bad_files_are_named() {
 #[test]
 fn the_page_is_self_contained_and_escapes_its_data() {
     let sim = SimConfig::default();
-    let mut data = ReplayData::from_results(
-        &sim,
-        &maze(),
-        &[run(&Braitenberg::default(), "none", 1)],
-    );
+    let mut data =
+        ReplayData::from_results(&sim, &maze(), &[run(&Braitenberg::default(), "none", 1)]);
     data.groups[0].policy = "</script><b>".into();
     let page = standalone_page(&data, "t");
     assert_eq!(page.matches("</script>").count(), 2);

@@ -4,10 +4,11 @@
 // No libraries, no network.
 (function () {
   'use strict';
-  var SVGNS = 'http://www.w3.org/2000/svg';
   var root = document.getElementById('ftnav-replay');
   var source = document.getElementById('ftnav-replay-data');
   if (!root || !source) { return; }
+  // The SVG namespace, taken from the page's own <svg> (no URL literal in the page).
+  var SVGNS = document.getElementById('rp-svg').namespaceURI;
   var data = JSON.parse(source.textContent);
   var $ = function (id) { return document.getElementById(id); };
   var ui = {
@@ -21,6 +22,7 @@
   };
   var SENSOR_NAMES = ['right', 'front', 'left'];
   var KIND_NAMES = ['start', 'perception', 'movement'];
+  var DEAD_CONE_LENGTH = 0.35;
   var robot = data.robot;
   var state = { group: -1, episode: -1, ep: null, time: 0, playing: false, last: 0, token: 0 };
 
@@ -194,8 +196,12 @@
       var reading = Math.min(mv.readings[s], robot.max_range), truth = Math.min(mv.truth[s], robot.max_range);
       var cls = 'rp-cone';
       if (!working) { cls += ' dead'; } else if (Math.abs(reading - truth) > 0.02) { cls += ' noisy'; }
-      el('polygon', { 'class': cls, points: wedge(ax, ay, dir, robot.half_angle, working ? reading : robot.max_range), 'stroke-width': 0.008, 'data-sensor': SENSOR_NAMES[s] }, ui.cones);
-      el('polyline', { 'class': 'rp-true' + (working ? '' : ' dead'), points: arc(ax, ay, dir, robot.half_angle, truth), 'stroke-width': 0.014 }, ui.cones);
+      // A dead sensor reads the maximum range: drawn as a short dashed outline instead.
+      var shown = working ? reading : Math.min(DEAD_CONE_LENGTH, robot.max_range);
+      el('polygon', { 'class': cls, points: wedge(ax, ay, dir, robot.half_angle, shown), 'stroke-width': 0.008, 'data-sensor': SENSOR_NAMES[s] }, ui.cones);
+      if (working) {
+        el('polyline', { 'class': 'rp-true', points: arc(ax, ay, dir, robot.half_angle, truth), 'stroke-width': 0.014 }, ui.cones);
+      }
       if (!working) {
         var d = 0.05;
         el('path', { 'class': 'rp-dead-mark', d: 'M' + (ax - d) + ' ' + (ay - d) + 'L' + (ax + d) + ' ' + (ay + d) + 'M' + (ax - d) + ' ' + (ay + d) + 'L' + (ax + d) + ' ' + (ay - d), 'stroke-width': 0.02 }, ui.cones);
