@@ -340,11 +340,12 @@
   ui.fault.addEventListener('change', function () { fillEpisodes(); load(); });
   ui.episode.addEventListener('change', function () { load(); });
   ui.slider.addEventListener('input', function () { pause(); seekMove(Number(ui.slider.value)); });
-  ui.prev.addEventListener('click', function () { pause(); seekMove(moveAt(state.ep, state.time - 1e-6)); });
-  ui.next.addEventListener('click', function () { pause(); seekMove(moveAt(state.ep, state.time) + 1); });
+  ui.prev.addEventListener('click', function () { if (state.ep) { pause(); seekMove(moveAt(state.ep, state.time - 1e-6)); } });
+  ui.next.addEventListener('click', function () { if (state.ep) { pause(); seekMove(moveAt(state.ep, state.time) + 1); } });
   ui.play.addEventListener('click', function () { if (state.playing) { pause(); } else { play(); } });
   root.addEventListener('keydown', function (ev) {
-    if (!state.ep || ev.target.tagName === 'SELECT') { return; }
+    // The pickers and the slider handle their own keys.
+    if (!state.ep || ev.target.tagName === 'SELECT' || ev.target.tagName === 'INPUT') { return; }
     var k = moveAt(state.ep, state.time);
     if (ev.key === 'ArrowRight') { pause(); seekMove(k + 1); } else if (ev.key === 'ArrowLeft') { pause(); seekMove(state.time > state.ep.moves[k].until + 1e-9 ? k : k - 1); } else if (ev.key === ' ') { if (state.playing) { pause(); } else { play(); } } else if (ev.key === 'Home') { pause(); seekMove(0); } else if (ev.key === 'End') { pause(); seekMove(state.ep.moves.length - 1); } else { return; }
     ev.preventDefault();
