@@ -698,6 +698,7 @@ fn train_starts_from_the_preset_and_flags_and_config_files_override_it() {
 #[test]
 fn replay_without_a_replay_file_names_what_is_missing() {
     let empty = tmp("replay-empty");
+    std::fs::create_dir_all(&empty).unwrap();
     let out = tmp("replay-out");
     let page = out.join("replay.html");
     let page = page.to_str().unwrap();
