@@ -7,13 +7,14 @@ use super::train::train_in_dir;
 use super::{prepare_out_dir, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::write_json;
+use crate::output::{write_atomic, write_json};
 use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
 use ftnav_learn::train::TrainConfig;
 use ftnav_report::experiment::{self, Host, Learned, Study};
+use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::report::write_report;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
@@ -83,12 +84,12 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     let run = experiment::run(&study, &mut host, std::env::args().collect())?;
     write_report(&study, &run, &args.out).map_err(|e| CliError::Failure(e.into()))?;
     write_json(&args.out.join("results.json"), &run.data)?;
+    let replay = ReplayData::from_reproduction(&run).to_json();
+    write_atomic(&args.out.join(replay::FILE_NAME), replay.as_bytes())?;
     if !args.quiet {
-        let verdict = |c: &&ftnav_report::claims::ClaimRow| c.verdicts.first()?.reproduced;
-        let reproduced = run.data.claims.iter().filter(|c| verdict(c) == Some(true));
         eprintln!(
             "{} of {} claims reproduced with the default preset; wrote {} in {:.0} s",
-            reproduced.count(),
+            run.data.claims_reproduced(),
             run.data.claims.len(),
             args.out.join("report.html").display(),
             run.data.seconds

@@ -124,6 +124,16 @@ pub struct ReproduceData {
     pub threads: usize,
 }
 
+impl ReproduceData {
+    /// How many claims the default (first) preset reproduces.
+    pub fn claims_reproduced(&self) -> usize {
+        self.claims
+            .iter()
+            .filter(|c| c.verdicts.first().and_then(|v| v.reproduced) == Some(true))
+            .count()
+    }
+}
+
 /// Errors writing the report.
 #[derive(Debug, Error)]
 pub enum ReportError {
@@ -267,6 +277,10 @@ pub fn write_report(study: &Study, run: &Reproduction, out: &Path) -> Result<(),
     sections::training(&mut report, &dir, study, &run.data)?;
     sections::transfer(&mut report, &dir, study, run)?;
     sections::robustness(&mut report, &dir, study, &run.data)?;
+    crate::replay::add_report_section(
+        &mut report,
+        &crate::replay::ReplayData::from_reproduction(run),
+    );
     sections::provenance(&mut report, &run.data);
     report.write(&out.join("report.html"))?;
     Ok(())
