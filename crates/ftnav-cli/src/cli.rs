@@ -1,6 +1,7 @@
 //! The command line: every flag, its default and its help text.
 
 use clap::{Args, Parser, Subcommand};
+use ftnav_learn::train::limits::{MAX_GAIN, MAX_GENERATIONS, MAX_RESTARTS};
 use std::path::PathBuf;
 
 /// Learn and test fault-tolerant navigation behaviours for small robots.
@@ -55,18 +56,19 @@ pub enum Command {
 
 /// Options of `ftnav bench`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct BenchArgs {
     /// Print the measurements as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
     /// Episodes per measurement (full-length 60-step episodes).
-    #[arg(long, default_value_t = 4000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 4000, value_parser = u64_in(1, MAX_BENCH_EPISODES))]
     pub episodes: u64,
     /// Worker threads for the all-threads measurement (default: all cores).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = u64_in(1, 1024))]
     pub threads: Option<u64>,
     /// Master seed of the benchmark episodes.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = u64_in(0, u64::MAX))]
     pub seed: u64,
     /// Simulator configuration file (TOML); default: the paper's setting.
     #[arg(long, value_name = "FILE")]
@@ -99,6 +101,7 @@ pub const DEFAULT_EVAL_SEED: u64 = 1;
 
 /// Options of `ftnav eval`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct EvalArgs {
     /// Policies to evaluate, comma-separated: braitenberg (the paper's baseline), reactive
     /// (a hand-written two-rule controller), simple, fault-tolerant (the shipped policies
@@ -112,21 +115,22 @@ pub struct EvalArgs {
     /// stuck:left=0.5, noise:front=0.2, dropout:right=0.3, bias:front=-0.25, motor:left=0.5.
     #[arg(long, default_value = "all", value_name = "LIST")]
     pub faults: String,
-    /// Episodes per scenario and maze.
-    #[arg(long, default_value_t = 100, value_name = "N", allow_negative_numbers = true,
-          value_parser = parse_positive_u32)]
+    /// Episodes per scenario and maze (at most 1,000,000; and the evaluation's estimated
+    /// memory at most 2 GiB).
+    #[arg(long, default_value_t = 100, value_name = "N", value_parser = u32_in(1, MAX_EVAL_EPISODES))]
     pub episodes: u32,
     /// Seed of the fixed test maze.
-    #[arg(long, default_value_t = DEFAULT_TEST_MAZE_SEED, value_name = "S")]
+    #[arg(long, default_value_t = DEFAULT_TEST_MAZE_SEED, value_name = "S", value_parser = u64_in(0, u64::MAX))]
     pub maze_seed: u64,
-    /// Further held-out mazes (seeds maze-seed + 1 … maze-seed + K), reported separately.
-    #[arg(long, default_value_t = 0, value_name = "K")]
+    /// Further held-out mazes (seeds maze-seed + 1 … maze-seed + K), reported separately
+    /// (at most 1000).
+    #[arg(long, default_value_t = 0, value_name = "K", value_parser = u32_in(0, MAX_HELD_OUT))]
     pub held_out: u32,
     /// Master seed of start poses and noise.
-    #[arg(long, default_value_t = DEFAULT_EVAL_SEED, value_name = "S")]
+    #[arg(long, default_value_t = DEFAULT_EVAL_SEED, value_name = "S", value_parser = u64_in(0, u64::MAX))]
     pub seed: u64,
     /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "N", value_parser = u64_in(1, 1024))]
     pub threads: Option<u64>,
     /// Simulator configuration file (TOML); default: the paper's setting.
     #[arg(long, value_name = "FILE")]
@@ -139,12 +143,37 @@ pub struct EvalArgs {
     pub quiet: bool,
 }
 
-/// Parses a positive integer, with an error that says what is allowed.
-pub fn parse_positive_u32(s: &str) -> Result<u32, String> {
-    match s.parse::<i64>() {
-        Ok(v) if v >= 1 && v <= i64::from(u32::MAX) => Ok(v as u32),
-        Ok(v) => Err(format!("must be a positive integer (at least 1), got {v}")),
-        Err(_) => Err(format!("must be a positive integer, got `{s}`")),
+/// Most episodes per scenario and maze of `ftnav eval`.
+pub const MAX_EVAL_EPISODES: u32 = 1_000_000;
+/// Most held-out mazes of `ftnav eval`.
+pub const MAX_HELD_OUT: u32 = 1000;
+/// Most episodes per measurement of `ftnav bench`.
+pub const MAX_BENCH_EPISODES: u64 = 10_000_000;
+
+/// The integer of a flag, with the allowed range in the error (negative numbers reach this
+/// check: every command allows them as values).
+fn int_in(s: &str, lo: i128, hi: i128) -> Result<i128, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(format!("must be an integer from {lo} to {hi}, got `{s}`")),
+    }
+}
+
+/// A value parser of integers in `lo..=hi`.
+pub fn u64_in(lo: u64, hi: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync {
+    move |s| int_in(s, lo.into(), hi.into()).map(|v| v as u64)
+}
+
+/// A value parser of integers in `lo..=hi`.
+pub fn u32_in(lo: u32, hi: u32) -> impl Fn(&str) -> Result<u32, String> + Clone + Send + Sync {
+    move |s| int_in(s, lo.into(), hi.into()).map(|v| v as u32)
+}
+
+/// A value parser of numbers in (0, `hi`].
+pub fn positive_f64(hi: f64) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
+    move |s| match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= hi => Ok(v),
+        _ => Err(format!("must be a number in (0, {hi}], got `{s}`")),
     }
 }
 
@@ -211,6 +240,7 @@ impl PresetArg {
 /// Every setting starts from the preset; a flag given on the command line replaces the
 /// preset's value.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct TrainArgs {
     /// The network to train.
     #[arg(long, value_enum, required_unless_present = "resume")]
@@ -218,11 +248,12 @@ pub struct TrainArgs {
     /// The training preset: `ftnav` (default) or `paper`.
     #[arg(long, value_enum, default_value_t = PresetArg::Ftnav)]
     pub preset: PresetArg,
-    /// Generations of the main phase (paper: 1000).
-    #[arg(long, value_name = "N")]
+    /// Generations of the main phase (paper: 1000; at most 10,000,000).
+    #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
     pub generations: Option<u64>,
-    /// Generations of fine-tuning from the chosen solution with σ = 0.01 (paper: 200).
-    #[arg(long, value_name = "N")]
+    /// Generations of fine-tuning from the chosen solution with σ = 0.01 (paper: 200; at
+    /// most 10,000,000).
+    #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
     pub fine_tune: Option<u64>,
     /// Covariance model (default: sep).
     #[arg(long, value_enum)]
@@ -232,15 +263,15 @@ pub struct TrainArgs {
     #[arg(long, value_enum)]
     pub search_scaling: Option<SearchScalingArg>,
     /// Gain of the fan-in scaling: a weight with fan-in k starts with σ · gain / √k
-    /// (default 2).
-    #[arg(long, value_name = "G")]
+    /// (default 2; in (0, 1000]).
+    #[arg(long, value_name = "G", value_parser = positive_f64(MAX_GAIN))]
     pub search_gain: Option<f64>,
     /// Draw the candidates of a generation independently instead of in mirrored pairs
     /// m ± σy with pairwise selection (the default).
     #[arg(long)]
     pub independent_sampling: bool,
     /// Master seed of the run.
-    #[arg(long, default_value_t = 1, value_name = "S")]
+    #[arg(long, default_value_t = 1, value_name = "S", value_parser = u64_in(0, u64::MAX))]
     pub seed: u64,
     /// Fault scenarios drawn per training episode, comma-separated, uniformly (default:
     /// none for the simple policy, the seven masks for the fault-tolerant one).
@@ -252,32 +283,34 @@ pub struct TrainArgs {
     pub fault_sampling: Option<FaultSamplingArg>,
     /// A curriculum: the first N generations of every main-phase run train on
     /// --warmup-faults (default `none`) before --faults take over.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
     pub warmup: Option<u64>,
     /// Fault scenarios of the warm-up generations, comma-separated, uniformly.
     #[arg(long, value_name = "LIST", requires = "warmup")]
     pub warmup_faults: Option<String>,
-    /// Further independent main-phase runs; the best by validation is fine-tuned.
-    #[arg(long, value_name = "N")]
+    /// Further independent main-phase runs; the best by validation is fine-tuned (at
+    /// most 1000).
+    #[arg(long, value_name = "N", value_parser = u32_in(0, MAX_RESTARTS as u32))]
     pub restarts: Option<u32>,
-    /// Episodes per candidate and generation (paper: 8).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    /// Episodes per candidate and generation (paper: 8; at most 100,000).
+    #[arg(long, value_name = "N", value_parser = u64_in(1, 100_000))]
     pub episodes_per_candidate: Option<u64>,
-    /// CMA-ES population (paper: 16).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100_000))]
+    /// CMA-ES population (paper: 16; 2 to 100,000, and the run's estimated memory at most
+    /// 2 GiB).
+    #[arg(long, value_name = "N", value_parser = u64_in(2, 100_000))]
     pub population: Option<u64>,
     /// Simulator configuration file (TOML); default: the paper's setting.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "N", value_parser = u64_in(1, 1024))]
     pub threads: Option<u64>,
     /// Write a checkpoint every N generations.
-    #[arg(long, default_value_t = 10, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 10, value_name = "N", value_parser = u64_in(1, u64::MAX))]
     pub checkpoint_every: u64,
     /// Stop (with a checkpoint) after this many generations in this invocation; for
     /// splitting a run over several sessions.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = u64_in(1, u64::MAX))]
     pub stop_after: Option<u64>,
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
@@ -292,6 +325,7 @@ pub struct TrainArgs {
 
 /// Options of `ftnav reproduce`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ReproduceArgs {
     /// A small run (short training with a smaller validation, fewer episodes and mazes) that
     /// finishes in under a minute: for trying the pipeline, not for conclusions.
@@ -307,10 +341,10 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "DIR", default_value = "reproduce")]
     pub out: PathBuf,
     /// Master seed of training and evaluation.
-    #[arg(long, default_value_t = 1, value_name = "S")]
+    #[arg(long, default_value_t = 1, value_name = "S", value_parser = u64_in(0, u64::MAX))]
     pub seed: u64,
     /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "N", value_parser = u64_in(1, 1024))]
     pub threads: Option<u64>,
     /// No progress bars.
     #[arg(long)]
@@ -319,6 +353,7 @@ pub struct ReproduceArgs {
 
 /// Options of `ftnav export`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ExportArgs {
     /// The learned policy: simple, fault-tolerant, paper-simple, paper-fault-tolerant (the
     /// shipped ones) or a policy.json written by `ftnav train`.

@@ -17,9 +17,17 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             // --help and --version are not errors.
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // One line, naming the flag: clap's `error:` line without its usage and tips.
+            let text = e.to_string();
+            match text.lines().find(|l| l.starts_with("error:")) {
+                Some(line) => eprintln!("{line}"),
+                None => eprintln!("error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)"),
+            }
+            return ExitCode::from(2);
         }
     };
     match commands::run(cli) {

@@ -8,8 +8,10 @@
 //! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
+//! | [`checkpoint`] | checkpoint files: writing, and reading back through a fresh run's validation |
 //! | [`preset`] | the training presets: the paper's configuration and ftnav's |
 
+pub mod checkpoint;
 pub mod cmaes;
 pub mod eval;
 pub mod policy;

@@ -203,6 +203,157 @@ impl TrainConfig {
     pub fn total_generations(&self) -> u64 {
         self.generations * (u64::from(self.restarts) + 1) + self.fine_tune_generations
     }
+
+    /// Checks every setting against its range (see [`limits`]) and the memory the run
+    /// would need against [`limits::MAX_TRAINING_BYTES`]; returns the parsed scenarios of
+    /// `faults` and of the warm-up. A fresh run and a resumed one are checked by this same
+    /// function.
+    pub fn validate(&self) -> Result<(Vec<FaultScenario>, Vec<FaultScenario>), TrainError> {
+        use limits::*;
+        let int = |field: &'static str, v: u64, lo: u64, hi: u64| {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(invalid(
+                    field,
+                    format!("must be an integer in [{lo}, {hi}], got {v}"),
+                ))
+            }
+        };
+        let real = |field: &'static str, v: f64, hi: f64| {
+            if v.is_finite() && v > 0.0 && v <= hi {
+                Ok(())
+            } else {
+                Err(invalid(
+                    field,
+                    format!("must be a number in (0, {hi}], got {v}"),
+                ))
+            }
+        };
+        int("generations", self.generations, 0, MAX_GENERATIONS)?;
+        int(
+            "fine_tune_generations",
+            self.fine_tune_generations,
+            0,
+            MAX_GENERATIONS,
+        )?;
+        int("population", self.population as u64, 2, MAX_POPULATION)?;
+        if self.mirrored_sampling && self.population % 2 == 1 {
+            return Err(invalid(
+                "population",
+                "must be even with mirrored sampling (or turn mirrored_sampling off)",
+            ));
+        }
+        int(
+            "episodes_per_candidate",
+            self.episodes_per_candidate as u64,
+            1,
+            MAX_EPISODES_PER_CANDIDATE,
+        )?;
+        real("sigma", self.sigma, MAX_SIGMA)?;
+        real("fine_tune_sigma", self.fine_tune_sigma, MAX_SIGMA)?;
+        int(
+            "hall_of_fame",
+            self.hall_of_fame as u64,
+            1,
+            MAX_HALL_OF_FAME,
+        )?;
+        int(
+            "validation_episodes",
+            self.validation_episodes as u64,
+            1,
+            MAX_VALIDATION_EPISODES,
+        )?;
+        int("restarts", u64::from(self.restarts), 0, MAX_RESTARTS)?;
+        if self.restarts > 0 && self.generations == 0 {
+            return Err(invalid(
+                "restarts",
+                "needs main-phase generations (generations ≥ 1)",
+            ));
+        }
+        if let SearchScaling::FanIn { gain } = self.search_scaling {
+            real("search_scaling.gain", gain, MAX_GAIN)?;
+        }
+        let scenarios = parse_weighted("faults", &self.faults)?;
+        let warmup = match &self.warmup {
+            Some(w) => {
+                int("warmup.generations", w.generations, 0, MAX_GENERATIONS)?;
+                parse_weighted("warmup.faults", &w.faults)?
+            }
+            None => Vec::new(),
+        };
+        let need = self.memory_estimate();
+        if need > MAX_TRAINING_BYTES {
+            return Err(invalid(
+                "population",
+                format!(
+                    "the run would need about {} MiB (population × episodes, hall of fame × validation episodes, the {} covariance), above the limit of {} MiB",
+                    need >> 20,
+                    match self.optimizer {
+                        Mode::Separable => "separable",
+                        Mode::Full => "full",
+                    },
+                    MAX_TRAINING_BYTES >> 20
+                ),
+            ));
+        }
+        Ok((scenarios, warmup))
+    }
+
+    /// An estimate of the memory (bytes) of a run with these settings, from what grows with
+    /// them: the optimiser's λ × n samples (three buffers) and its covariance (n² numbers,
+    /// three times, in full mode), the scoring jobs of a generation and of a validation
+    /// (16 bytes and a return each), the hall of fame's weights and the history.
+    pub fn memory_estimate(&self) -> u64 {
+        let n = self.architecture.parameter_count() as u64;
+        let population = self.population as u64;
+        let hall = self.hall_of_fame as u64 + 2;
+        let scenarios = self.faults.len().max(1) as u64;
+        let validation = (self.validation_episodes as u64).div_ceil(scenarios) * scenarios;
+        let samples = population.saturating_mul(n).saturating_mul(3 * 8);
+        let covariance = match self.optimizer {
+            Mode::Separable => 4 * 8 * n,
+            Mode::Full => n.saturating_mul(n).saturating_mul(3 * 8),
+        };
+        let jobs = population
+            .saturating_mul(self.episodes_per_candidate as u64)
+            .max(hall.saturating_mul(validation))
+            .saturating_mul(16 + 8 + 48);
+        let weights = hall.saturating_mul(n).saturating_mul(2 * 8);
+        let history = self.total_generations().saturating_mul(64);
+        samples
+            .saturating_add(covariance)
+            .saturating_add(jobs)
+            .saturating_add(weights)
+            .saturating_add(history)
+    }
+}
+
+/// Largest step size σ of a restored optimiser (it adapts during a run; a checkpoint with
+/// a larger one was edited).
+const MAX_RESTORED_SIGMA: f64 = 1e6;
+
+/// The documented limits of training settings ([`TrainConfig::validate`]).
+pub mod limits {
+    /// Most generations of a phase (main, fine-tuning, warm-up).
+    pub const MAX_GENERATIONS: u64 = 10_000_000;
+    /// Largest CMA-ES population.
+    pub const MAX_POPULATION: u64 = 100_000;
+    /// Most episodes per candidate and generation.
+    pub const MAX_EPISODES_PER_CANDIDATE: u64 = 100_000;
+    /// Largest initial step size (main phase and fine-tuning).
+    pub const MAX_SIGMA: f64 = 100.0;
+    /// Largest gain of the fan-in scaling.
+    pub const MAX_GAIN: f64 = 1000.0;
+    /// Largest hall of fame.
+    pub const MAX_HALL_OF_FAME: u64 = 10_000;
+    /// Most validation episodes.
+    pub const MAX_VALIDATION_EPISODES: u64 = 1_000_000;
+    /// Most restarts.
+    pub const MAX_RESTARTS: u64 = 1000;
+    /// Most memory a run may be estimated to need ([`super::TrainConfig::memory_estimate`]):
+    /// 2 GiB.
+    pub const MAX_TRAINING_BYTES: u64 = 2 << 30;
 }
 
 /// Errors of training.
@@ -222,6 +373,21 @@ pub enum TrainError {
     /// The environment failed.
     #[error(transparent)]
     Env(#[from] EnvError),
+    /// A part of a restored run is invalid: `part` is its field in the checkpoint.
+    #[error("`trainer.{part}`: {source}")]
+    Restored {
+        /// The field of the checkpoint's `trainer` (for example `config`, `sim`, `es`).
+        part: String,
+        /// What is wrong with it.
+        source: Box<TrainError>,
+    },
+}
+
+fn restored(part: impl Into<String>, source: TrainError) -> TrainError {
+    TrainError::Restored {
+        part: part.into(),
+        source: Box::new(source),
+    }
 }
 
 fn invalid(field: &'static str, message: impl Into<String>) -> TrainError {
@@ -327,6 +493,7 @@ fn pick_weighted(weights: &[(String, f64)], mut u: f64) -> usize {
 
 /// A training run; serializes completely for checkpoints.
 #[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Trainer {
     config: TrainConfig,
     sim: SimConfig,
@@ -349,33 +516,8 @@ pub struct Trainer {
 impl Trainer {
     /// Starts a run.
     pub fn new(config: TrainConfig, sim: SimConfig) -> Result<Self, TrainError> {
-        sim.validate().map_err(EnvError::from)?;
-        if config.population < 2 {
-            return Err(invalid("population", "must be at least 2"));
-        }
-        if config.mirrored_sampling && config.population % 2 == 1 {
-            return Err(invalid(
-                "population",
-                "must be even with mirrored sampling (or turn mirrored_sampling off)",
-            ));
-        }
-        if config.episodes_per_candidate == 0 {
-            return Err(invalid("episodes_per_candidate", "must be at least 1"));
-        }
-        if config.hall_of_fame == 0 {
-            return Err(invalid("hall_of_fame", "must be at least 1"));
-        }
-        if config.restarts > 0 && config.generations == 0 {
-            return Err(invalid(
-                "restarts",
-                "needs main-phase generations (generations ≥ 1)",
-            ));
-        }
-        if let SearchScaling::FanIn { gain } = config.search_scaling {
-            if !(gain.is_finite() && gain > 0.0) {
-                return Err(invalid("search_scaling.gain", "must be finite and > 0"));
-            }
-        }
+        let (scenarios, warmup_scenarios) = config.validate()?;
+        sim.check_runnable()?;
         let n = config.architecture.parameter_count();
         let options = CmaesOptions {
             initial_stds: config.search_scaling.initial_stds(config.architecture),
@@ -398,27 +540,172 @@ impl Trainer {
             chosen: None,
             history: Vec::new(),
             run: 0,
-            scenarios: Vec::new(),
-            warmup_scenarios: Vec::new(),
+            scenarios,
+            warmup_scenarios,
         };
-        t.parse_scenarios()?;
         if t.config.generations == 0 {
             t.finish_phase()?;
         }
         Ok(t)
     }
 
-    /// Restores the derived parts after deserialization.
+    /// Checks a deserialized run with the same functions as [`Trainer::new`] (the settings
+    /// with [`TrainConfig::validate`], the simulator with [`SimConfig::check_runnable`]),
+    /// then that the optimiser state, the hall of fame, the chosen solution and the
+    /// counters fit those settings; restores the derived parts. Errors name the field of
+    /// the checkpoint (`trainer.config`, `trainer.sim`, `trainer.es`, …).
     pub fn after_resume(&mut self) -> Result<(), TrainError> {
-        self.parse_scenarios()
+        let (scenarios, warmup) = self.config.validate().map_err(|e| restored("config", e))?;
+        self.sim
+            .check_runnable()
+            .map_err(|e| restored("sim", e.into()))?;
+        self.check_state()?;
+        self.scenarios = scenarios;
+        self.warmup_scenarios = warmup;
+        Ok(())
     }
 
-    fn parse_scenarios(&mut self) -> Result<(), TrainError> {
-        self.scenarios = parse_weighted("faults", &self.config.faults)?;
-        self.warmup_scenarios = match &self.config.warmup {
-            Some(w) => parse_weighted("warmup.faults", &w.faults)?,
-            None => Vec::new(),
-        };
+    /// The consistency of the run's state with its settings (see [`Trainer::after_resume`]).
+    fn check_state(&self) -> Result<(), TrainError> {
+        let cfg = &self.config;
+        let n = cfg.architecture.parameter_count();
+        let bad = |part: &str, message: String| restored(part, invalid("state", message));
+        let options = self.es.options();
+        if options.dim != n {
+            return Err(bad(
+                "es",
+                format!(
+                    "the optimiser has {} dimensions; a {} policy has {n} weights",
+                    options.dim,
+                    cfg.architecture.name()
+                ),
+            ));
+        }
+        if self.es.lambda() != cfg.population {
+            return Err(bad(
+                "es",
+                format!(
+                    "the optimiser's population is {}; `config.population` is {}",
+                    self.es.lambda(),
+                    cfg.population
+                ),
+            ));
+        }
+        if options.mode != cfg.optimizer {
+            return Err(bad(
+                "es",
+                format!(
+                    "the optimiser's covariance is {:?}; `config.optimizer` is {:?}",
+                    options.mode, cfg.optimizer
+                ),
+            ));
+        }
+        if options.mirrored != cfg.mirrored_sampling {
+            return Err(bad(
+                "es",
+                "the optimiser's mirrored sampling differs from `config.mirrored_sampling`".into(),
+            ));
+        }
+        if options.initial_stds != cfg.search_scaling.initial_stds(cfg.architecture) {
+            return Err(bad(
+                "es",
+                "the optimiser's initial scales differ from `config.search_scaling`".into(),
+            ));
+        }
+        // σ adapts during a run, but never by hundreds of orders of magnitude.
+        let sigma = self.es.sigma();
+        if !(sigma > 0.0 && sigma <= MAX_RESTORED_SIGMA) {
+            return Err(bad(
+                "es",
+                format!("the optimiser's σ is {sigma}; it must be in (0, {MAX_RESTORED_SIGMA}]"),
+            ));
+        }
+        if self.es.mean().iter().any(|m| !m.is_finite()) {
+            return Err(bad(
+                "es",
+                "the optimiser's mean has a value that is not finite".into(),
+            ));
+        }
+        if self.hall.len() > cfg.hall_of_fame {
+            return Err(bad(
+                "hall",
+                format!(
+                    "holds {} candidates; `config.hall_of_fame` is {}",
+                    self.hall.len(),
+                    cfg.hall_of_fame
+                ),
+            ));
+        }
+        let candidates = self
+            .hall
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (format!("hall[{i}]"), c))
+            .chain(self.chosen.iter().map(|c| ("chosen".to_string(), c)));
+        for (part, c) in candidates {
+            if c.weights.len() != n {
+                return Err(bad(
+                    &part,
+                    format!(
+                        "has {} weights; a {} policy has {n}",
+                        c.weights.len(),
+                        cfg.architecture.name()
+                    ),
+                ));
+            }
+            if c.weights.iter().any(|w| !w.is_finite()) {
+                return Err(bad(
+                    &part,
+                    "has a weight that is not a finite number".into(),
+                ));
+            }
+        }
+        let limit = self.phase_limit();
+        if self.phase != Phase::Done && self.phase_generation >= limit {
+            return Err(bad(
+                "phase_generation",
+                format!(
+                    "is {}; the phase has {limit} generations",
+                    self.phase_generation
+                ),
+            ));
+        }
+        if self.run > cfg.restarts {
+            return Err(bad(
+                "run",
+                format!("is {}; `config.restarts` is {}", self.run, cfg.restarts),
+            ));
+        }
+        let needs_chosen = self.phase != Phase::Main || self.run > 0;
+        if needs_chosen && self.chosen.is_none() {
+            return Err(bad(
+                "chosen",
+                format!(
+                    "is missing, but the run is past its first main phase ({})",
+                    self.phase.name()
+                ),
+            ));
+        }
+        if self.history.len() as u64 != self.generation {
+            return Err(bad(
+                "history",
+                format!(
+                    "has {} generations; `generation` is {}",
+                    self.history.len(),
+                    self.generation
+                ),
+            ));
+        }
+        if self.generation > cfg.total_generations() {
+            return Err(bad(
+                "generation",
+                format!(
+                    "is {}; the run has {} generations",
+                    self.generation,
+                    cfg.total_generations()
+                ),
+            ));
+        }
         Ok(())
     }
 

@@ -94,15 +94,29 @@ pub fn check_int(field: &str, value: i64, lo: i64, hi: i64) -> Result<(), Config
     }
 }
 
+/// Reads a configuration file: a regular file of at most
+/// [`MAX_TEXT_INPUT_BYTES`](crate::files::MAX_TEXT_INPUT_BYTES).
+fn read_config_text(path: &Path) -> Result<String, ConfigError> {
+    crate::files::read_input(path, crate::files::MAX_TEXT_INPUT_BYTES).map_err(|e| {
+        ConfigError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
+    })
+}
+
 /// Reads a TOML file into a configuration struct (unknown fields are rejected by the struct).
 pub fn load_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
-    let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
-        path: shown.clone(),
-        message: e.to_string(),
-    })?;
-    toml::from_str(&text).map_err(|e| ConfigError::Parse {
-        path: shown,
+    parse_toml(&read_config_text(path)?, &path.display().to_string())
+}
+
+/// Parses TOML text into a configuration struct; `source` names it in errors.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &str,
+) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
+        path: source.to_string(),
         message: e.to_string().trim_end().replace('\n', " "),
     })
 }
@@ -115,23 +129,38 @@ pub fn load_toml_over<T>(path: &Path, base: &T) -> Result<T, ConfigError>
 where
     T: serde::Serialize + serde::de::DeserializeOwned,
 {
-    let _alone: T = load_toml(path)?;
-    let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
-        path: shown.clone(),
-        message: e.to_string(),
-    })?;
+    parse_toml_over(&read_config_text(path)?, &path.display().to_string(), base)
+}
+
+/// [`load_toml_over`] on TOML text; `source` names it in errors.
+pub fn parse_toml_over<T>(text: &str, source: &str, base: &T) -> Result<T, ConfigError>
+where
+    T: serde::Serialize + serde::de::DeserializeOwned,
+{
+    let _alone: T = parse_toml(text, source)?;
     let parse_error = |message: String| ConfigError::Parse {
-        path: shown.clone(),
+        path: source.to_string(),
         message,
     };
-    let over: toml::Table = toml::from_str(&text).map_err(|e| parse_error(e.to_string()))?;
+    let over: toml::Table = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
     let mut merged =
         toml::Table::try_from(base).map_err(|e| parse_error(format!("base configuration: {e}")))?;
     merge_tables(&mut merged, over);
     merged
         .try_into()
         .map_err(|e: toml::de::Error| parse_error(e.to_string().trim_end().replace('\n', " ")))
+}
+
+/// Deserializes exactly `N` numbers (serde's fixed-size arrays ignore extra elements in
+/// TOML): `#[serde(deserialize_with = "crate::config::exact_array")]`.
+pub fn exact_array<'de, D, const N: usize>(de: D) -> Result<[f64; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let v: Vec<f64> = serde::Deserialize::deserialize(de)?;
+    let n = v.len();
+    v.try_into()
+        .map_err(|_| serde::de::Error::custom(format!("expected exactly {N} numbers, got {n}")))
 }
 
 fn merge_tables(base: &mut toml::Table, over: toml::Table) {

@@ -18,6 +18,7 @@
 //! simulator.
 
 use crate::collision::first_contact;
+use crate::config::parse_toml_over;
 use crate::config::{check_int, check_range, load_toml, load_toml_over, ConfigError};
 use crate::coverage::CoverageGrid;
 use crate::faults::FaultSpec;
@@ -106,10 +107,74 @@ impl SimConfig {
         self.reward.validate().map_err(|e| e.within("reward"))
     }
 
+    /// Checks that episodes can run at all, beyond [`SimConfig::validate`]: the world can be
+    /// built (a map file is read and checked against the world limits), and the robot can
+    /// start in it — a fixed start (the arenas', or a map file's `start`) must not touch a
+    /// wall, and otherwise a random start position with the clearance robot radius +
+    /// `episode.start_margin` must exist (one draw of the start sampler in the world of
+    /// seed 0; maze corridors all have the same width). Errors name the field or the map
+    /// file. Run once before a run starts; [`Env::new`] does not repeat it.
+    pub fn check_runnable(&self) -> Result<(), EnvError> {
+        self.validate()?;
+        let (world, fixed) = self.world.build_with_start(&self.maze, 0)?;
+        let radius = self.robot.radius;
+        let in_file = |message: String| match &self.world {
+            WorldSpec::File { path } => EnvError::Map(MapError::NoStart {
+                path: path.display().to_string(),
+                message,
+            }),
+            _ => EnvError::Config(ConfigError::invalid("episode.start_margin", message)),
+        };
+        match fixed {
+            Some(p) => {
+                let clearance = world.clearance(p.position());
+                if crate::collision::overlaps(
+                    &world,
+                    p.position(),
+                    radius,
+                    &mut QueryScratch::new(),
+                ) {
+                    let message = format!(
+                        "the start ({}, {}) is {clearance:.3} m from a wall; the robot (radius {radius} m) touches it",
+                        p.x, p.y
+                    );
+                    return Err(match &self.world {
+                        WorldSpec::File { .. } => in_file(message),
+                        _ => EnvError::Config(ConfigError::invalid("robot.radius", message)),
+                    });
+                }
+            }
+            None => {
+                let clearance = radius + self.episode.start_margin;
+                let mut rng = SimRng::seed_from_u64(0);
+                if let Err(e) = crate::world::start::sample_start_pose(&world, clearance, &mut rng)
+                {
+                    return Err(in_file(format!(
+                        "the robot cannot start: {e} (clearance = robot.radius {radius} m + episode.start_margin {} m)",
+                        self.episode.start_margin
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Loads a configuration from a TOML file (missing fields take their defaults, unknown
     /// fields are rejected) and validates it.
     pub fn from_toml_file(path: &FsPath) -> Result<Self, ConfigError> {
         let cfg: SimConfig = load_toml(path)?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Parses TOML text over `base` (see [`SimConfig::from_toml_file_over`]) and validates
+    /// it; `source` names the text in errors.
+    pub fn from_toml_str_over(
+        text: &str,
+        source: &str,
+        base: &SimConfig,
+    ) -> Result<Self, ConfigError> {
+        let cfg = parse_toml_over(text, source, base)?;
         cfg.validate()?;
         Ok(cfg)
     }

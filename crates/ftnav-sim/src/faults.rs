@@ -197,6 +197,9 @@ impl FaultSpec {
     }
 }
 
+/// Largest stuck reading, noise σ and absolute bias of a typed fault (metres).
+pub const MAX_FAULT_METRES: f64 = 100.0;
+
 fn sensor_index(name: &str) -> Result<usize, String> {
     SENSOR_NAMES
         .iter()
@@ -247,13 +250,24 @@ fn apply_term(spec: &mut FaultSpec, term: &str) -> Result<(), String> {
         return Ok(());
     }
     let i = sensor_index(target)?;
+    // Readings are metres; stuck readings, noise and bias beyond MAX_FAULT_METRES are typos.
+    let metres = |v: Option<f64>, lo: f64, what: &str| {
+        let v = need(v)?;
+        if (lo..=MAX_FAULT_METRES).contains(&v) {
+            Ok(v)
+        } else {
+            Err(format!(
+                "{what} must be in [{lo}, {MAX_FAULT_METRES}] m, got {v}"
+            ))
+        }
+    };
     spec.sensors[i] = match kind {
         "dead" => SensorFault::Dead,
         "stuck" => SensorFault::Stuck {
-            value: need(value)?.max(0.0),
+            value: metres(value, 0.0, "a stuck reading")?,
         },
         "noise" => SensorFault::Noise {
-            sigma: need(value)?.abs(),
+            sigma: metres(value, 0.0, "a noise σ")?,
         },
         "dropout" => {
             let p = need(value)?;
@@ -263,7 +277,7 @@ fn apply_term(spec: &mut FaultSpec, term: &str) -> Result<(), String> {
             SensorFault::Dropout { probability: p }
         }
         "bias" => SensorFault::Bias {
-            offset: need(value)?,
+            offset: metres(value, -MAX_FAULT_METRES, "a bias")?,
         },
         other => {
             return Err(format!(

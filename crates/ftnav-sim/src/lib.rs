@@ -17,6 +17,7 @@
 //! | [`env`] | the task environment (`reset` / `step`) and its configuration |
 //! | [`reward`] | the reward of a policy step (SPEC §5) and its optional shaping terms |
 //! | [`config`] | configuration errors and validation helpers |
+//! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |
 //!
@@ -28,6 +29,7 @@ pub mod config;
 pub mod coverage;
 pub mod env;
 pub mod faults;
+pub mod files;
 pub mod geom;
 pub mod reward;
 pub mod rng;

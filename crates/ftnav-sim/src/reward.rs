@@ -101,6 +101,9 @@ impl Default for RewardConfig {
     }
 }
 
+/// Most cells of the reward grid and of the coverage map (each): one million.
+pub const MAX_GRID_CELLS: u64 = 1_000_000;
+
 impl RewardConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -110,6 +113,18 @@ impl RewardConfig {
         check_int("grid_rows", self.grid_rows as i64, 1, 10_000)?;
         check_int("map_cols", self.map_cols as i64, 1, 10_000)?;
         check_int("map_rows", self.map_rows as i64, 1, 10_000)?;
+        for (field, cols, rows) in [
+            ("grid_cols", self.grid_cols, self.grid_rows),
+            ("map_cols", self.map_cols, self.map_rows),
+        ] {
+            let cells = cols as u64 * rows as u64;
+            if cells > MAX_GRID_CELLS {
+                return Err(ConfigError::invalid(
+                    field,
+                    format!("{cols} × {rows} = {cells} cells, above the limit of {MAX_GRID_CELLS} cells"),
+                ));
+            }
+        }
         check_range("collision_penalty", self.collision_penalty, 0.0, 1e6)?;
         check_range("coverage_weight", self.coverage_weight, 0.0, 1e6)?;
         check_range("new_cell_reward", self.new_cell_reward, 0.0, 1e6)?;

@@ -126,6 +126,7 @@ pub struct MotionNoiseConfig {
     pub enabled: bool,
     /// α1..α6. Default [0.0025, 1e-5, 0.05, 0.0025, 0.005, 0.0005]: 5 % speed noise,
     /// a heading drift of about 2.5° per 4 s at full speed.
+    #[serde(deserialize_with = "crate::config::exact_array")]
     pub alphas: [f64; 6],
 }
 

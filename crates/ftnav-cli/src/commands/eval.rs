@@ -1,10 +1,10 @@
 //! `ftnav eval`: the paper's evaluation protocol.
 
 use super::policies::resolve_policies;
-use super::{load_sim_config, prepare_out_dir, thread_pool};
+use super::{check_runnable, load_sim_config, prepare_out_dir, thread_pool};
 use crate::cli::EvalArgs;
 use crate::error::{input, CliError, CliResult};
-use crate::output::{write_atomic, write_json};
+use crate::output::{check_output_names, json_bytes, write_files_atomic};
 use crate::progress;
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
@@ -120,18 +120,73 @@ pub fn run_protocol(
     Ok((test, held))
 }
 
+/// The files `ftnav eval` writes.
+const OUTPUT_NAMES: [&str; 3] = ["trajectories.json", "episodes.csv", "results.json"];
+
+/// Most memory an evaluation may be estimated to need: 2 GiB.
+pub const MAX_EVAL_BYTES: u64 = 2 << 30;
+
+/// Checks the memory an evaluation would need before anything is allocated: per episode
+/// its record, its row of episodes.csv and its job (about 400 bytes); per (policy,
+/// scenario, maze group) two coverage maps; and the recorded trajectories (poses of up to
+/// four pieces per step, kept and written as JSON).
+fn check_eval_memory(
+    sim: &SimConfig,
+    protocol: &EvalProtocol,
+    policies: usize,
+    scenarios: usize,
+    held_out: u32,
+) -> CliResult {
+    let groups = (policies * scenarios) as u64 * if held_out > 0 { 2 } else { 1 };
+    let episodes =
+        (policies * scenarios) as u64 * (u64::from(held_out) + 1) * u64::from(protocol.episodes);
+    let map = (sim.reward.map_cols * sim.reward.map_rows) as u64 * 8 * 2;
+    // The Braitenberg vehicle runs 240 one-second steps.
+    let steps = u64::from(protocol.max_steps.unwrap_or(sim.episode.max_steps)).max(240);
+    let trajectories = (policies * scenarios) as u64
+        * u64::from(protocol.trajectories.min(protocol.episodes))
+        * steps
+        * 4
+        * 48
+        * 3;
+    let need = episodes
+        .saturating_mul(400)
+        .saturating_add(groups.saturating_mul(map))
+        .saturating_add(trajectories);
+    if need > MAX_EVAL_BYTES {
+        return Err(input(format!(
+            "--episodes: {} episodes ({policies} policies × {scenarios} scenarios × {} mazes × {}) would need about {} MiB, above the limit of {} MiB",
+            episodes,
+            u64::from(held_out) + 1,
+            protocol.episodes,
+            need >> 20,
+            MAX_EVAL_BYTES >> 20
+        )));
+    }
+    Ok(())
+}
+
 /// Runs `ftnav eval`.
 pub fn run(args: &EvalArgs) -> CliResult {
     let policies = resolve_policies(&args.policy)?;
     let scenarios = parse_faults(&args.faults)?;
     let sim = load_sim_config(args.config.as_deref())?;
-    prepare_out_dir(&args.out)?;
-    let pool = thread_pool(args.threads)?;
+    check_runnable(&sim)?;
     let protocol = EvalProtocol {
         episodes: args.episodes,
         seed: args.seed,
         ..EvalProtocol::default()
     };
+    check_eval_memory(
+        &sim,
+        &protocol,
+        policies.len(),
+        scenarios.len(),
+        args.held_out,
+    )?;
+    prepare_out_dir(&args.out)?;
+    check_output_names(&args.out, &OUTPUT_NAMES)?;
+    let pool = thread_pool(args.threads)?;
     let worlds = eval_worlds(&sim, args.maze_seed, args.held_out)?;
     let started = Instant::now();
     let (test, held) =
@@ -174,9 +229,17 @@ pub fn run(args: &EvalArgs) -> CliResult {
             trajectories: &r.trajectories,
         })
         .collect();
-    write_json(&args.out.join("trajectories.json"), &trajectories)?;
-    write_atomic(&args.out.join("episodes.csv"), csv.as_bytes())?;
-    write_json(&args.out.join("results.json"), &file)?;
+    // All three or none: a failure leaves the folder as it was.
+    let trajectories = json_bytes(&trajectories)?;
+    let results = json_bytes(&file)?;
+    write_files_atomic(
+        &args.out,
+        &[
+            (OUTPUT_NAMES[0], &trajectories),
+            (OUTPUT_NAMES[1], csv.as_bytes()),
+            (OUTPUT_NAMES[2], &results),
+        ],
+    )?;
     if !args.quiet {
         print_table(&file.results, "test maze");
         if !file.held_out_results.is_empty() {

@@ -41,6 +41,13 @@ pub fn load_sim_config_over(path: Option<&Path>, base: SimConfig) -> CliResult<S
     }
 }
 
+/// Checks that episodes can run with `sim` (the world can be built and the robot can
+/// start in it): bad input, naming the field or the map file.
+pub fn check_runnable(sim: &SimConfig) -> CliResult {
+    sim.check_runnable()
+        .map_err(|e| input(format!("--config: {e}")))
+}
+
 /// A rayon pool with `threads` workers (default: all cores).
 pub fn thread_pool(threads: Option<u64>) -> CliResult<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();

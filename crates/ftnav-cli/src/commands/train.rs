@@ -4,81 +4,46 @@ use super::eval::parse_faults;
 use super::{load_sim_config_over, prepare_out_dir, thread_pool};
 use crate::cli::{ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, TrainArgs};
 use crate::error::{input, CliError, CliResult};
-use crate::output::{write_atomic, write_json};
+use crate::output::{check_output_names, write_files_atomic, write_json};
 use crate::progress;
+use ftnav_learn::checkpoint;
 use ftnav_learn::cmaes::Mode;
 use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
 use ftnav_learn::train::{FaultSampling, SearchScaling, Trainer, Warmup};
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// Format tag of checkpoint files.
-const CHECKPOINT_FORMAT: &str = "ftnav-checkpoint";
-/// Layout version of checkpoint files.
-const CHECKPOINT_VERSION: u32 = 1;
-
-#[derive(Serialize, Deserialize)]
-struct Checkpoint {
-    format: String,
-    format_version: u32,
-    ftnav_version: String,
-    trainer: Trainer,
-}
+/// The files a run writes into its folder.
+const OUTPUT_NAMES: [&str; 3] = ["checkpoint.json", "training.csv", "policy.json"];
 
 fn checkpoint_path(dir: &Path) -> PathBuf {
-    dir.join("checkpoint.json")
+    dir.join(OUTPUT_NAMES[0])
 }
 
 fn load_checkpoint(dir: &Path) -> CliResult<Trainer> {
     let path = checkpoint_path(dir);
-    let text = std::fs::read_to_string(&path)
+    let text = ftnav_sim::files::read_input(&path, checkpoint::MAX_CHECKPOINT_BYTES)
         .map_err(|e| input(format!("--resume: cannot read {}: {e}", path.display())))?;
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-        input(format!(
-            "--resume: {} is not valid JSON: {e}",
-            path.display()
-        ))
-    })?;
-    if value.get("format").and_then(|f| f.as_str()) != Some(CHECKPOINT_FORMAT) {
-        return Err(input(format!(
-            "--resume: {} is not an ftnav checkpoint",
-            path.display()
-        )));
-    }
-    let version = value.get("format_version").and_then(|v| v.as_u64());
-    if version != Some(u64::from(CHECKPOINT_VERSION)) {
-        return Err(input(format!(
-            "--resume: {} has checkpoint version {:?}; this ftnav reads version {CHECKPOINT_VERSION}",
-            path.display(),
-            version
-        )));
-    }
-    let cp: Checkpoint = serde_json::from_value(value)
-        .map_err(|e| input(format!("--resume: {} is damaged: {e}", path.display())))?;
-    let mut trainer = cp.trainer;
-    trainer
-        .after_resume()
+    let trainer = checkpoint::from_json(&text)
         .map_err(|e| input(format!("--resume: {}: {e}", path.display())))?;
+    check_output_names(dir, &OUTPUT_NAMES).map_err(|e| match e {
+        CliError::Input(m) => input(m.replacen("--out", "--resume", 1)),
+        other => other,
+    })?;
     Ok(trainer)
 }
 
+/// Writes the checkpoint and `training.csv` together (both or neither).
 fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
-    let cp = Checkpoint {
-        format: CHECKPOINT_FORMAT.into(),
-        format_version: CHECKPOINT_VERSION,
-        ftnav_version: env!("CARGO_PKG_VERSION").into(),
-        trainer,
-    };
-    // Compact JSON: the full covariance can hold millions of numbers.
-    let text = serde_json::to_vec(&cp).map_err(|e| CliError::Failure(e.into()))?;
-    write_atomic(&checkpoint_path(dir), &text)?;
-    write_atomic(
-        &dir.join("training.csv"),
-        cp.trainer.training_csv().as_bytes(),
+    let text = checkpoint::to_json(&trainer, env!("CARGO_PKG_VERSION"))
+        .map_err(|e| CliError::Failure(e.into()))?;
+    let csv = trainer.training_csv();
+    write_files_atomic(
+        dir,
+        &[(OUTPUT_NAMES[0], &text), (OUTPUT_NAMES[1], csv.as_bytes())],
     )?;
-    Ok(cp.trainer)
+    Ok(trainer)
 }
 
 /// The policy file of a finished (or stopped) run.
@@ -166,8 +131,10 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     if let Some(n) = args.population {
         cfg.population = n as usize;
     }
+    let trainer = Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))?;
     prepare_out_dir(out)?;
-    Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))
+    check_output_names(out, &OUTPUT_NAMES)?;
+    Ok(trainer)
 }
 
 /// How a [`drive`] ended.
@@ -236,7 +203,7 @@ pub fn drive(
         let file = policy_file(&trainer).ok_or_else(|| {
             CliError::Failure(anyhow::anyhow!("the run ended without a chosen solution"))
         })?;
-        write_json(&dir.join("policy.json"), &file)?;
+        write_json(&dir.join(OUTPUT_NAMES[2]), &file)?;
     }
     Ok((trainer, outcome))
 }

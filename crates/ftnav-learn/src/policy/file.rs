@@ -16,6 +16,9 @@ pub const POLICY_FORMAT: &str = "ftnav-policy";
 /// The version of the policy-file layout this build reads and writes.
 pub const POLICY_FORMAT_VERSION: u32 = 1;
 
+/// Largest policy file read (bytes): 16 MiB (the shipped ones are under 100 kB).
+pub const MAX_POLICY_BYTES: u64 = 16 << 20;
+
 /// Which network a policy file holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -159,8 +162,10 @@ impl PolicyFile {
                 });
             }
         }
+        // From the text, not the value: a repeated key is an error, not the last one wins.
+        drop(value);
         let file: PolicyFile =
-            serde_json::from_value(value).map_err(|e| PolicyFileError::Malformed {
+            serde_json::from_str(text).map_err(|e| PolicyFileError::Malformed {
                 path: path.into(),
                 message: e.to_string(),
             })?;
@@ -185,9 +190,11 @@ impl PolicyFile {
     /// Reads and checks a policy file.
     pub fn load(path: &Path) -> Result<Self, PolicyFileError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PolicyFileError::Io {
-            path: shown.clone(),
-            message: e.to_string(),
+        let text = ftnav_sim::files::read_input(path, MAX_POLICY_BYTES).map_err(|e| {
+            PolicyFileError::Io {
+                path: shown.clone(),
+                message: e.to_string(),
+            }
         })?;
         Self::from_json(&text, &shown)
     }

@@ -37,7 +37,6 @@ use ftnav_sim::World;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 use thiserror::Error;
 
@@ -229,29 +228,10 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> FigureError + '_ {
     }
 }
 
-/// A fresh temporary path in `dir` ending in `.<ext>` (distinct across threads).
-fn temp_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    dir.join(format!(".{stem}.{}-{n}.tmp.{ext}", std::process::id()))
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename.
+/// Writes `bytes` to `path` atomically: the workspace's one atomic write,
+/// [`ftnav_sim::files::write_atomic`].
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), std::io::Error> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = temp_path(&dir, &name, "part");
-    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    ftnav_sim::files::write_atomic(path, bytes)
 }
 
 /// Draws `plot` as SVG and PNG into `dir` (created if missing).
@@ -270,13 +250,22 @@ pub(crate) fn render(dir: &Path, stem: &str, plot: &impl Plot) -> Result<Figure,
     let svg_path = dir.join(format!("{stem}.svg"));
     write_atomic(&svg_path, svg.as_bytes()).map_err(io_error(&svg_path))?;
     let png_path = dir.join(format!("{stem}.png"));
-    let tmp = temp_path(dir, stem, "png");
-    let drawn = draw_png(&tmp, size, font, plot);
-    let moved = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(io_error(&png_path)));
-    if moved.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    moved?;
+    // The backend writes its own file: draw it into the atomic write's temporary file.
+    let mut drawn = Ok(());
+    ftnav_sim::files::write_atomic_with(&png_path, |tmp| {
+        drawn = draw_png(tmp, size, font, plot);
+        drawn
+            .as_ref()
+            .map_err(|e| std::io::Error::other(e.to_string()))
+            .map(|_| ())
+    })
+    .map_err(|e| match std::mem::replace(&mut drawn, Ok(())) {
+        Err(draw) => draw,
+        Ok(()) => FigureError::Io {
+            path: png_path.clone(),
+            source: e,
+        },
+    })?;
     Ok(Figure {
         svg,
         svg_path,

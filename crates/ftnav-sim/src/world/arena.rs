@@ -24,7 +24,7 @@
 
 use crate::geom::{Pose, Segment, Vec2};
 use crate::world::maze::{Maze, MazeConfig};
-use crate::world::{World, WorldError};
+use crate::world::{World, WorldError, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
@@ -154,28 +154,71 @@ pub enum MapError {
         /// Index of the wall in `walls` (from 0).
         index: usize,
     },
-    /// The start pose has a non-finite value.
-    #[error("map file {path}: `start` must be three finite numbers [x, y, heading_deg]")]
+    /// The start pose is not three finite numbers within the limits.
+    #[error("map file {path}: `start` must be three finite numbers [x, y, heading_deg] with |x|, |y| ≤ {MAX_COORDINATE} m and |heading_deg| ≤ {MAX_HEADING_DEG}")]
     BadStart {
         /// The file.
         path: String,
     },
+    /// A wall is not four numbers.
+    #[error(
+        "map file {path}: walls[{index}] must be four numbers [x1, y1, x2, y2], it has {found}"
+    )]
+    WallLength {
+        /// The file.
+        path: String,
+        /// Index of the wall in `walls` (from 0).
+        index: usize,
+        /// How many numbers it has.
+        found: usize,
+    },
+    /// A wall lies beyond the coordinate limit.
+    #[error("map file {path}: walls[{index}] has a coordinate beyond ±{MAX_COORDINATE} m")]
+    WallOutOfBounds {
+        /// The file.
+        path: String,
+        /// Index of the wall in `walls` (from 0).
+        index: usize,
+    },
+    /// The map exceeds a size limit.
+    #[error("map file {path}: {message}")]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Which limit, and by how much.
+        message: String,
+    },
+    /// The robot cannot start in the map: its fixed start touches a wall, or no random
+    /// start position is clear of the walls.
+    #[error("map file {path}: {message}")]
+    NoStart {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
 }
+
+/// Largest absolute start heading in a map file (degrees).
+pub const MAX_HEADING_DEG: f64 = 3600.0;
 
 /// The map file layout (see the module docs).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawMap {
     name: Option<String>,
-    start: Option<[f64; 3]>,
-    walls: Vec<[f64; 4]>,
+    // Vectors, not arrays: serde's arrays ignore extra elements in TOML.
+    start: Option<Vec<f64>>,
+    walls: Vec<Vec<f64>>,
 }
 
 /// Reads a map file (format in the module docs).
 pub fn load_map(path: &Path) -> Result<MapFile, MapError> {
-    let text = std::fs::read_to_string(path).map_err(|e| MapError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
+    let text = crate::files::read_input(path, crate::files::MAX_TEXT_INPUT_BYTES).map_err(|e| {
+        MapError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
     })?;
     parse_map(&text, &path.display().to_string())
 }
@@ -187,9 +230,14 @@ pub fn parse_map(text: &str, source: &str) -> Result<MapFile, MapError> {
         path: path.clone(),
         message: e.to_string().trim_end().replace('\n', " "),
     })?;
-    let start = match raw.start {
-        Some(s) if s.iter().all(|v| v.is_finite()) => {
-            Some(Pose::new(s[0], s[1], s[2].to_radians()))
+    let start = match raw.start.as_deref() {
+        Some(&[x, y, heading])
+            if [x, y, heading].iter().all(|v| v.is_finite())
+                && x.abs() <= MAX_COORDINATE
+                && y.abs() <= MAX_COORDINATE
+                && heading.abs() <= MAX_HEADING_DEG =>
+        {
+            Some(Pose::new(x, y, heading.to_radians()))
         }
         Some(_) => return Err(MapError::BadStart { path }),
         None => None,
@@ -197,8 +245,16 @@ pub fn parse_map(text: &str, source: &str) -> Result<MapFile, MapError> {
     let walls = raw
         .walls
         .iter()
-        .map(|w| Segment::new(Vec2::new(w[0], w[1]), Vec2::new(w[2], w[3])))
-        .collect();
+        .enumerate()
+        .map(|(index, w)| match w[..] {
+            [x1, y1, x2, y2] => Ok(Segment::new(Vec2::new(x1, y1), Vec2::new(x2, y2))),
+            _ => Err(MapError::WallLength {
+                path: path.clone(),
+                index,
+                found: w.len(),
+            }),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let world = World::new(walls).map_err(|e| match e {
         WorldError::Empty => MapError::NoWalls { path: path.clone() },
         WorldError::NonFinite { index } => MapError::NonFiniteWall {
@@ -208,6 +264,14 @@ pub fn parse_map(text: &str, source: &str) -> Result<MapFile, MapError> {
         WorldError::Degenerate { index } => MapError::ZeroLengthWall {
             path: path.clone(),
             index,
+        },
+        WorldError::OutOfBounds { index } => MapError::WallOutOfBounds {
+            path: path.clone(),
+            index,
+        },
+        e @ WorldError::TooLarge { .. } => MapError::TooLarge {
+            path: path.clone(),
+            message: e.to_string(),
         },
     })?;
     Ok(MapFile {

@@ -31,7 +31,34 @@ pub enum WorldError {
         /// Index of the offending wall.
         index: usize,
     },
+    /// A wall has a coordinate beyond ±[`MAX_COORDINATE`].
+    #[error("wall {index} has a coordinate beyond ±{MAX_COORDINATE} m")]
+    OutOfBounds {
+        /// Index of the offending wall.
+        index: usize,
+    },
+    /// The world exceeds a size limit.
+    #[error("{what} is {value}, above the limit of {limit}")]
+    TooLarge {
+        /// What is too large.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
 }
+
+/// Largest absolute wall or start coordinate (metres).
+pub const MAX_COORDINATE: f64 = 10_000.0;
+/// Largest side of a world's bounding box (metres): the broadphase grid has at most
+/// (1000 / 0.5)² = 4 million cells (32 MB).
+pub const MAX_WORLD_SIDE: f64 = 1000.0;
+/// Most walls in a world.
+pub const MAX_WALLS: usize = 100_000;
+/// Most (cell, wall) entries the broadphase grid may need, estimated from every wall's
+/// bounding box before anything is allocated (4 bytes each: at most 64 MB).
+pub const MAX_GRID_ENTRIES: u64 = 16_000_000;
 
 /// Side of a broadphase grid cell (metres). Maze corridors are 0.57 m and 1.14 m wide, so
 /// half a metre keeps a few walls per cell while a swept robot touches only a handful.
@@ -53,7 +80,7 @@ pub struct SegmentGrid {
 }
 
 impl SegmentGrid {
-    fn build(segments: &[Segment], bounds: &Aabb) -> Self {
+    fn build(segments: &[Segment], bounds: &Aabb) -> Result<Self, WorldError> {
         let origin = bounds.min;
         let cols = ((bounds.width() / GRID_CELL).ceil() as usize).max(1);
         let rows = ((bounds.height() / GRID_CELL).ceil() as usize).max(1);
@@ -66,6 +93,22 @@ impl SegmentGrid {
             starts: Vec::new(),
             items: Vec::new(),
         };
+        // The entries are at most the cells of every wall's box: bound them before
+        // allocating anything of that size.
+        let entries: u64 = segments
+            .iter()
+            .map(|s| {
+                let (c0, r0, c1, r1) = grid.cell_range(&s.aabb().inflated(1e-9));
+                ((c1 - c0 + 1) * (r1 - r0 + 1)) as u64
+            })
+            .sum();
+        if entries > MAX_GRID_ENTRIES {
+            return Err(WorldError::TooLarge {
+                what: "the broadphase grid's estimated (cell, wall) entries",
+                value: entries as f64,
+                limit: MAX_GRID_ENTRIES as f64,
+            });
+        }
         // Two passes (count per cell, then fill one flat array): no per-cell vectors.
         let mut counts = vec![0u32; cols * rows + 1];
         grid.for_each_cell_of(segments, |cell, _| counts[cell + 1] += 1);
@@ -81,7 +124,7 @@ impl SegmentGrid {
         });
         grid.items = items;
         grid.starts = counts;
-        grid
+        Ok(grid)
     }
 
     /// Calls `f(cell, wall)` for every (cell, wall) pair where the wall touches the cell,
@@ -201,9 +244,20 @@ impl World {
         if segments.is_empty() {
             return Err(WorldError::Empty);
         }
+        if segments.len() > MAX_WALLS {
+            return Err(WorldError::TooLarge {
+                what: "the number of walls",
+                value: segments.len() as f64,
+                limit: MAX_WALLS as f64,
+            });
+        }
         for (index, s) in segments.iter().enumerate() {
-            if ![s.a.x, s.a.y, s.b.x, s.b.y].iter().all(|v| v.is_finite()) {
+            let coords = [s.a.x, s.a.y, s.b.x, s.b.y];
+            if !coords.iter().all(|v| v.is_finite()) {
                 return Err(WorldError::NonFinite { index });
+            }
+            if !coords.iter().all(|v| v.abs() <= MAX_COORDINATE) {
+                return Err(WorldError::OutOfBounds { index });
             }
             if s.length() == 0.0 {
                 return Err(WorldError::Degenerate { index });
@@ -213,7 +267,15 @@ impl World {
             .iter()
             .skip(1)
             .fold(segments[0].aabb(), |b, s| b.union(&s.aabb()));
-        let grid = SegmentGrid::build(&segments, &bounds);
+        let side = bounds.width().max(bounds.height());
+        if side > MAX_WORLD_SIDE {
+            return Err(WorldError::TooLarge {
+                what: "the side of the walls' bounding box (m)",
+                value: side,
+                limit: MAX_WORLD_SIDE,
+            });
+        }
+        let grid = SegmentGrid::build(&segments, &bounds)?;
         Ok(World {
             segments,
             bounds,
