@@ -22,11 +22,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             // One line, naming the flag: clap's `error:` line without its usage and tips.
-            let text = e.to_string();
-            match text.lines().find(|l| l.starts_with("error:")) {
-                Some(line) => eprintln!("{line}"),
-                None => eprintln!("error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)"),
-            }
+            eprintln!("{}", one_line(&e.to_string()));
             return ExitCode::from(2);
         }
     };
@@ -40,4 +36,21 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// clap's error as one line: its `error:` line, with the list that follows a trailing
+/// colon (the missing arguments) joined onto it.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines().skip_while(|l| !l.starts_with("error:"));
+    let Some(first) = lines.next() else {
+        return "error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)".into();
+    };
+    if !first.ends_with(':') {
+        return first.to_string();
+    }
+    let items: Vec<&str> = lines
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    format!("{first} {}", items.join(", "))
 }

@@ -694,3 +694,197 @@ fn train_starts_from_the_preset_and_flags_and_config_files_override_it() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("ftnav") && stderr(&o).contains("paper"));
 }
+
+/// One line on stderr, exit 2, and it names `needle`.
+fn assert_one_line_error(args: &[&str], needle: &str) {
+    let o = ftnav(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: {err}");
+    assert!(
+        lines[0].contains(needle),
+        "{args:?}: `{needle}` not in: {err}"
+    );
+}
+
+#[test]
+fn flag_errors_are_one_line_naming_the_flag_and_negative_numbers_reach_the_check() {
+    let out = tmp("flags");
+    let o = out.to_str().unwrap();
+    assert_one_line_error(&["eval", "--threads", "-1", "--out", o], "--threads");
+    assert_one_line_error(&["eval", "--held-out", "-1", "--out", o], "from 0 to 1000");
+    assert_one_line_error(&["eval", "--episodes", "4294967295", "--out", o], "1000000");
+    assert_one_line_error(&["eval", "--bogus"], "--bogus");
+    assert_one_line_error(&["train", "--population", "-1", "--out", o], "--population");
+    assert_one_line_error(
+        &["train", "--search-gain", "nan", "--out", o],
+        "--search-gain",
+    );
+    assert_one_line_error(&["bench", "--episodes", "-1"], "--episodes");
+    assert!(files_in(&out).is_empty());
+}
+
+#[test]
+fn evaluations_too_large_for_memory_are_rejected_before_running() {
+    let out = tmp("too-large");
+    let o = out.to_str().unwrap();
+    assert_bad_input(
+        &[
+            "eval",
+            "--episodes",
+            "1000000",
+            "--held-out",
+            "1000",
+            "--out",
+            o,
+        ],
+        &out,
+        "MiB",
+    );
+}
+
+#[test]
+fn non_regular_inputs_are_refused_without_blocking() {
+    let dir = tmp("fifo");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("fifo.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    if made.is_ok_and(|s| s.success()) {
+        // Used to block forever on opening the FIFO.
+        assert_bad_input(
+            &["eval", "--config", fifo.to_str().unwrap(), "--out", o],
+            &out,
+            "a FIFO",
+        );
+        assert_bad_input(
+            &["eval", "--policy", fifo.to_str().unwrap(), "--out", o],
+            &out,
+            "a FIFO",
+        );
+    }
+    assert_bad_input(
+        &["eval", "--config", dir.to_str().unwrap(), "--out", o],
+        &out,
+        "a folder",
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_failing_eval_leaves_the_output_folder_as_it_was() {
+    let out = tmp("blocked-output");
+    std::fs::create_dir_all(out.join("results.json").join("x")).unwrap();
+    std::fs::write(out.join("episodes.csv"), "old").unwrap();
+    let o = ftnav(&[
+        "eval",
+        "--faults",
+        "none",
+        "--episodes",
+        "2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("results.json"), "{}", stderr(&o));
+    let mut names = files_in(&out);
+    names.sort();
+    assert_eq!(
+        names,
+        ["episodes.csv", "results.json"],
+        "no temporary files"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("episodes.csv")).unwrap(),
+        "old"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn impossible_runs_are_bad_input_naming_the_field() {
+    let dir = tmp("impossible");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("margin.toml");
+    std::fs::write(&cfg, "[episode]\nstart_margin = 10\n").unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    assert_bad_input(
+        &["eval", "--config", cfg.to_str().unwrap(), "--out", o],
+        &out,
+        "episode.start_margin",
+    );
+    let map = dir.join("map.toml");
+    std::fs::write(
+        &map,
+        "start = [0, 1, 0]\nwalls = [[0,0,4,0],[4,0,4,2],[4,2,0,2],[0,2,0,0]]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &cfg,
+        format!(
+            "[world]\nkind = \"file\"\npath = {:?}\n",
+            map.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    assert_bad_input(
+        &["eval", "--config", cfg.to_str().unwrap(), "--out", o],
+        &out,
+        "map.toml",
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn an_edited_checkpoint_is_rejected_naming_the_file_and_field() {
+    let dir = tmp("edited-checkpoint");
+    let d = dir.to_str().unwrap();
+    let o = ftnav(&[
+        "train",
+        "--policy",
+        "simple",
+        "--generations",
+        "2",
+        "--fine-tune",
+        "0",
+        "--population",
+        "4",
+        "--episodes-per-candidate",
+        "1",
+        "--restarts",
+        "0",
+        "--stop-after",
+        "1",
+        "--quiet",
+        "--threads",
+        "1",
+        "--out",
+        d,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let path = dir.join("checkpoint.json");
+    let original = std::fs::read_to_string(&path).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&original).unwrap();
+    doc["trainer"]["sim"]["episode"]["max_steps"] = 0.into();
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let csv = std::fs::read_to_string(dir.join("training.csv")).unwrap();
+    let o = ftnav(&["train", "--resume", d, "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("checkpoint.json") && err.contains("trainer.sim"),
+        "{err}"
+    );
+    assert!(err.contains("max_steps"), "{err}");
+    // Nothing was touched.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("training.csv")).unwrap(),
+        csv
+    );
+    assert!(!dir.join("policy.json").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}

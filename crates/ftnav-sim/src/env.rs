@@ -163,7 +163,8 @@ impl SimConfig {
     /// fields are rejected) and validates it.
     pub fn from_toml_file(path: &FsPath) -> Result<Self, ConfigError> {
         let cfg: SimConfig = load_toml(path)?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| in_source(e, &path.display().to_string()))?;
         Ok(cfg)
     }
 
@@ -175,7 +176,7 @@ impl SimConfig {
         base: &SimConfig,
     ) -> Result<Self, ConfigError> {
         let cfg = parse_toml_over(text, source, base)?;
-        cfg.validate()?;
+        cfg.validate().map_err(|e| in_source(e, source))?;
         Ok(cfg)
     }
 
@@ -183,8 +184,20 @@ impl SimConfig {
     /// `base`'s values; see [`load_toml_over`]) and validates it.
     pub fn from_toml_file_over(path: &FsPath, base: &SimConfig) -> Result<Self, ConfigError> {
         let cfg = load_toml_over(path, base)?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| in_source(e, &path.display().to_string()))?;
         Ok(cfg)
+    }
+}
+
+/// A validation error of a file's configuration, with the file's name in front.
+fn in_source(e: ConfigError, source: &str) -> ConfigError {
+    match e {
+        ConfigError::Invalid { .. } => ConfigError::Parse {
+            path: source.to_string(),
+            message: e.to_string(),
+        },
+        other => other,
     }
 }
 

@@ -1,6 +1,6 @@
 //! `ftnav bench`: the simulator's speed on the reference workload.
 
-use super::{load_sim_config, thread_pool};
+use super::{check_runnable, load_sim_config, thread_pool};
 use crate::cli::{BenchArgs, BenchSection};
 use crate::error::{CliError, CliResult};
 use ftnav_learn::cmaes::{seconds_per_generation, Mode};
@@ -106,6 +106,7 @@ fn measure(
 /// Runs the benchmark.
 pub fn run(args: &BenchArgs) -> CliResult {
     let cfg = load_sim_config(args.config.as_deref())?;
+    check_runnable(&cfg)?;
     let pool = thread_pool(args.threads)?;
     let mut report = BenchReport {
         ftnav_version: env!("CARGO_PKG_VERSION"),

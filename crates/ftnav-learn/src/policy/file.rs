@@ -124,7 +124,7 @@ pub enum PolicyFileError {
         /// The file.
         path: String,
         /// The version found.
-        found: u32,
+        found: u64,
     },
     /// The weights do not fit the architecture.
     #[error("policy file {path}: a {arch} policy has {expected} weights, the file has {found}")]
@@ -158,7 +158,7 @@ impl PolicyFile {
             if v != u64::from(POLICY_FORMAT_VERSION) {
                 return Err(PolicyFileError::Version {
                     path: path.into(),
-                    found: v as u32,
+                    found: v,
                 });
             }
         }

@@ -460,7 +460,10 @@ mod tests {
             ),
             ("walls = [[0, 0, 1, nan]]", "walls[0] has a non-finite"),
             ("walls = [[0, 0, 1, 0]]\ncolour = 3", "colour"),
-            ("name = \"x\"\nwalls = [[0, 0, 1]]", "line 2"),
+            (
+                "name = \"x\"\nwalls = [[0, 0, 1]]",
+                "walls[0] must be four numbers",
+            ),
             ("walls = [[0, 0, 1, 0]]\nstart = [0, 0, inf]", "`start`"),
         ];
         for (text, needle) in cases {
