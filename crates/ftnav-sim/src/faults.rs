@@ -262,6 +262,9 @@ fn apply_term(spec: &mut FaultSpec, term: &str) -> Result<(), String> {
         }
     };
     spec.sensors[i] = match kind {
+        "dead" if value.is_some() => {
+            return Err(format!("`dead` takes no value: dead:{target}"));
+        }
         "dead" => SensorFault::Dead,
         "stuck" => SensorFault::Stuck {
             value: metres(value, 0.0, "a stuck reading")?,

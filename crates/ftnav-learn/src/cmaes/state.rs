@@ -14,6 +14,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use super::rng::RngState;
 use super::{Cmaes, CmaesError, Core, Covariance, Mode};
 
+/// Most numbers λ × n of a restored optimiser's sample buffers (three buffers of 512 MiB).
+const MAX_SAMPLE_VALUES: usize = 1 << 26;
+
 /// Version tag of the serialized layout.
 const FORMAT: u32 = 1;
 
@@ -95,7 +98,13 @@ fn check_core(core: &Core) -> Result<(), CmaesError> {
     if core.best.as_ref().is_some_and(|b| b.x.len() != n) {
         return Err(corrupt("best solution has the wrong length"));
     }
-    if core.evaluations != core.generation * lambda as u64 {
+    // The sample buffers hold λ × n numbers each: bound them before they are allocated.
+    if n.saturating_mul(lambda) > MAX_SAMPLE_VALUES {
+        return Err(corrupt(format!(
+            "population {lambda} × dimension {n} is above the limit of {MAX_SAMPLE_VALUES} sampled numbers"
+        )));
+    }
+    if core.generation.checked_mul(lambda as u64) != Some(core.evaluations) {
         return Err(corrupt("evaluation count does not match generation × λ"));
     }
     core.history.check(n, lambda).map_err(corrupt)?;
