@@ -39,14 +39,22 @@ fn main() -> ExitCode {
 }
 
 /// clap's error as one line: its `error:` line, with the list that follows a trailing
-/// colon (the missing arguments) joined onto it.
+/// colon (the missing arguments) or the possible values joined onto it.
 fn one_line(text: &str) -> String {
     let mut lines = text.lines().skip_while(|l| !l.starts_with("error:"));
     let Some(first) = lines.next() else {
         return "error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)".into();
     };
     if !first.ends_with(':') {
-        return first.to_string();
+        // Keep what is allowed, when clap lists it below.
+        return match text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.starts_with("[possible values:"))
+        {
+            Some(values) => format!("{first} {values}"),
+            None => first.to_string(),
+        };
     }
     let items: Vec<&str> = lines
         .take_while(|l| !l.trim().is_empty())

@@ -571,7 +571,7 @@ fn training_options_of_the_optimiser_reach_the_policy_file() {
         tmp("opt-bad").to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("search_scaling.gain"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--search-gain"), "{}", stderr(&o));
 }
 
 #[test]
