@@ -17,9 +17,13 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             // --help and --version are not errors.
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // One line, naming the flag: clap's `error:` line without its usage and tips.
+            eprintln!("{}", one_line(&e.to_string()));
+            return ExitCode::from(2);
         }
     };
     match commands::run(cli) {
@@ -32,4 +36,29 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// clap's error as one line: its `error:` line, with the list that follows a trailing
+/// colon (the missing arguments) or the possible values joined onto it.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines().skip_while(|l| !l.starts_with("error:"));
+    let Some(first) = lines.next() else {
+        return "error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)".into();
+    };
+    if !first.ends_with(':') {
+        // Keep what is allowed, when clap lists it below.
+        return match text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.starts_with("[possible values:"))
+        {
+            Some(values) => format!("{first} {values}"),
+            None => first.to_string(),
+        };
+    }
+    let items: Vec<&str> = lines
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    format!("{first} {}", items.join(", "))
 }

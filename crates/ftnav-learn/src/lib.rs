@@ -9,8 +9,10 @@
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
 //! | [`history`] | `training.csv`, written and read through serde |
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
+//! | [`checkpoint`] | checkpoint files: writing, and reading back through a fresh run's validation |
 //! | [`preset`] | the training presets: the paper's configuration and ftnav's |
 
+pub mod checkpoint;
 pub mod cmaes;
 pub mod eval;
 pub mod history;
