@@ -1,0 +1,219 @@
+//! What the environments share: configuration and fault arguments, observation layouts,
+//! the action mapping and episode seeds.
+
+use ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy;
+use ftnav_learn::policy::simple::{to_wheel, SimplePolicy};
+use ftnav_sim::env::{Env, EnvError, Info, Observation, SimConfig};
+use ftnav_sim::faults::FaultSpec;
+use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::world::arena::WorldSpec;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+
+/// A `ValueError` whose message starts with the argument's name.
+pub fn arg_error(arg: &str, message: impl Display) -> PyErr {
+    PyValueError::new_err(format!("{arg}: {message}"))
+}
+
+/// Parses a fault spec (`none`, `front`, `dropout:right=0.3`, ...).
+pub fn fault_spec(text: &str) -> PyResult<FaultSpec> {
+    FaultSpec::parse(text).map_err(|e| arg_error("fault", e))
+}
+
+/// Checks a fault spec; raises `ValueError` naming `fault` when it does not parse.
+#[pyfunction]
+pub fn parse_fault(text: &str) -> PyResult<()> {
+    fault_spec(text).map(|_| ())
+}
+
+/// The seed at `path` below `master`, as the simulator derives its streams
+/// (`ftnav_sim::rng::derive_seed`); `ftnav eval` runs episode `i` in maze `m` with
+/// `derive_seed(seed, [m, i])`.
+#[pyfunction]
+pub fn derive_seed(master: u64, path: Vec<u64>) -> u64 {
+    ftnav_sim::rng::derive_seed(master, &path)
+}
+
+/// The simulator configuration from a TOML file or a JSON text (the same fields), with
+/// the world kind `world` (`maze`, `arena`, `arena-obstacle`, or a map file) over it.
+pub fn sim_config(
+    config_path: Option<&str>,
+    config_json: Option<&str>,
+    world: Option<&str>,
+) -> PyResult<SimConfig> {
+    let mut cfg = match (config_path, config_json) {
+        (Some(path), _) => {
+            SimConfig::from_toml_file(Path::new(path)).map_err(|e| arg_error("config", e))?
+        }
+        (None, Some(json)) => {
+            let cfg: SimConfig = serde_json::from_str(json).map_err(|e| arg_error("config", e))?;
+            cfg.validate().map_err(|e| arg_error("config", e))?;
+            cfg
+        }
+        (None, None) => SimConfig::default(),
+    };
+    if let Some(kind) = world {
+        cfg.world = world_spec(kind)?;
+    }
+    Ok(cfg)
+}
+
+/// A world kind by name, or a map file.
+pub fn world_spec(kind: &str) -> PyResult<WorldSpec> {
+    Ok(match kind {
+        "maze" => WorldSpec::Maze,
+        "arena" => WorldSpec::Arena,
+        "arena-obstacle" => WorldSpec::ArenaObstacle,
+        path if path.ends_with(".toml") || Path::new(path).is_file() => WorldSpec::File {
+            path: PathBuf::from(path),
+        },
+        other => {
+            return Err(arg_error(
+                "world",
+                format!(
+                    "unknown world kind `{other}`; valid: maze, arena, arena-obstacle, or a map file (FILE.toml)"
+                ),
+            ))
+        }
+    })
+}
+
+/// An environment for `cfg`; errors name `world` (map files) or `config`.
+pub fn new_env(cfg: SimConfig) -> PyResult<Env> {
+    Env::new(cfg).map_err(|e| match e {
+        EnvError::Map(e) => arg_error("world", e),
+        e => arg_error("config", e),
+    })
+}
+
+/// Which observation a Gymnasium environment gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObsKind {
+    /// The simple policy's 8 inputs: o1..3, ∇o1..3, vl/50, vr/50.
+    Simple,
+    /// The fault-tolerant policy's 13 values of a reading: ξ1..3, o1..3, ∇o1..3, sin θ,
+    /// cos θ, vl/50, vr/50.
+    FaultAware,
+}
+
+impl ObsKind {
+    /// Parses `simple` or `fault-aware`.
+    pub fn parse(name: &str) -> PyResult<Self> {
+        match name {
+            "simple" => Ok(ObsKind::Simple),
+            "fault-aware" => Ok(ObsKind::FaultAware),
+            other => Err(arg_error(
+                "observation",
+                format!("unknown observation `{other}`; valid: simple, fault-aware"),
+            )),
+        }
+    }
+
+    /// Values per observation.
+    pub fn size(self) -> usize {
+        match self {
+            ObsKind::Simple => 8,
+            ObsKind::FaultAware => 13,
+        }
+    }
+
+    /// Writes the observation's values into `out` (length [`ObsKind::size`]); the two
+    /// encoder values are clipped to ±`encoder_bound` (see [`encoder_bound`]).
+    pub fn write(self, obs: &Observation, encoder_bound: f64, out: &mut [f64]) {
+        match self {
+            ObsKind::Simple => out.copy_from_slice(&SimplePolicy::input(obs)),
+            ObsKind::FaultAware => out.copy_from_slice(&FaultTolerantPolicy::reading_values(obs)),
+        }
+        let n = out.len();
+        for v in &mut out[n - 2..] {
+            *v = v.clamp(-encoder_bound, encoder_bound);
+        }
+    }
+
+    /// The observation's values.
+    pub fn values(self, obs: &Observation, encoder_bound: f64) -> Vec<f64> {
+        let mut v = vec![0.0; self.size()];
+        self.write(obs, encoder_bound, &mut v);
+        v
+    }
+}
+
+/// The bound of the encoder values of an observation: twice the largest command, in units
+/// of the policies' 50. Motor-fault gains are at most 1, so only the Gaussian motion noise
+/// can push a measured speed past the command, and twice the command is more than 20 of its
+/// standard deviations: the clip keeps the documented `Box` bounds true without changing
+/// any observation one will meet.
+pub fn encoder_bound(cfg: &SimConfig) -> f64 {
+    2.0 * f64::from(cfg.robot.max_command) / ftnav_learn::policy::simple::MAX_COMMAND
+}
+
+/// The action mapping: each component a ∈ [−1, 1] becomes `round(clamp(50 a, −50, 50))`
+/// motor units (the simple policy's output mapping).
+pub fn command(action: [f64; 2]) -> WheelCommand {
+    WheelCommand::new(to_wheel(action[0]), to_wheel(action[1]))
+}
+
+/// Checks that an action's components are finite.
+pub fn check_action(action: [f64; 2], arg: &str) -> PyResult<()> {
+    if action.iter().all(|a| a.is_finite()) {
+        Ok(())
+    } else {
+        Err(arg_error(
+            arg,
+            format!("wheel speeds must be finite numbers in [-1, 1], got {action:?}"),
+        ))
+    }
+}
+
+/// The seeds of an environment's episodes: the first is `base` itself, episode `k ≥ 1`
+/// uses `derive_seed(base, [k])`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EpisodeSeeds {
+    base: u64,
+    next: u64,
+}
+
+impl EpisodeSeeds {
+    /// Seeds starting at `base`.
+    pub fn new(base: u64) -> Self {
+        EpisodeSeeds { base, next: 0 }
+    }
+
+    /// The next episode's seed.
+    pub fn next_seed(&mut self) -> u64 {
+        let k = self.next;
+        self.next += 1;
+        if k == 0 {
+            self.base
+        } else {
+            ftnav_sim::rng::derive_seed(self.base, &[k])
+        }
+    }
+}
+
+/// The `info` dict of one step.
+pub fn info_dict<'py>(
+    py: Python<'py>,
+    info: &Info,
+    working: [bool; 3],
+    episode_seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("pose", (info.pose.x, info.pose.y, info.pose.theta))?;
+    d.set_item("distance", info.distance)?;
+    d.set_item("coverage_cells", info.coverage_cells)?;
+    d.set_item("working", (working[0], working[1], working[2]))?;
+    d.set_item("step", info.step)?;
+    d.set_item("elapsed", info.elapsed)?;
+    d.set_item("readings", (info.readings[0], info.readings[1], info.readings[2]))?;
+    d.set_item(
+        "true_ranges",
+        (info.true_ranges[0], info.true_ranges[1], info.true_ranges[2]),
+    )?;
+    d.set_item("collided", info.collided)?;
+    d.set_item("episode_seed", episode_seed)?;
+    Ok(d)
+}

@@ -1,0 +1,415 @@
+//! The evaluation protocol and the trainer from Python.
+//!
+//! `evaluate_json` returns the text of `results.json` as `ftnav eval` writes it (the same
+//! fields, built by the same functions of `ftnav-report`). `train` runs the Rust trainer
+//! with the checkpoints of `ftnav train` (`checkpoint.json`, `training.csv`, and
+//! `policy.json` at the end, in the same formats), so a run started from Python can be
+//! continued by `ftnav train --resume DIR` and the other way round.
+
+use crate::common::{arg_error, sim_config};
+use crate::policy::{resolve, PyPolicy};
+use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
+use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
+use ftnav_learn::policy::Policy;
+use ftnav_learn::preset::Preset;
+use ftnav_learn::train::Trainer;
+use ftnav_report::results::{summarize_scenario, ResultEntry};
+use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::FaultScenario;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
+use pyo3::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Format tag of checkpoint files (as `ftnav train` writes them).
+const CHECKPOINT_FORMAT: &str = "ftnav-checkpoint";
+/// Layout version of checkpoint files (as `ftnav train` writes them).
+const CHECKPOINT_VERSION: u32 = 1;
+
+fn runtime(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+fn thread_pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    if threads == Some(0) {
+        return Err(arg_error("threads", "must be at least 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| runtime(format!("cannot start threads: {e}")))
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> PyResult<()> {
+    let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all().ok();
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))
+}
+
+#[derive(Serialize)]
+struct Seeds {
+    seed: u64,
+    maze_seed: u64,
+    held_out_maze_seeds: Vec<u64>,
+}
+
+#[derive(Serialize)]
+struct ConfigRecord<'a> {
+    sim: &'a SimConfig,
+    protocol: &'a EvalProtocol,
+    policies: Vec<&'a str>,
+    faults: Vec<&'a FaultScenario>,
+}
+
+#[derive(Serialize)]
+struct Timing {
+    seconds: f64,
+    threads: usize,
+}
+
+#[derive(Serialize)]
+struct ResultsFile<'a> {
+    ftnav_version: &'static str,
+    command_line: Vec<String>,
+    seeds: &'a Seeds,
+    config: ConfigRecord<'a>,
+    results: Vec<ResultEntry>,
+    held_out_results: Vec<ResultEntry>,
+    timing: Timing,
+}
+
+/// Runs the evaluation protocol of `ftnav eval` and returns `results.json`'s text.
+///
+/// `policies` are names, policy-file paths or `Policy` objects; `faults` fault specs.
+#[pyfunction]
+#[pyo3(signature = (policies, faults, episodes = 100, seed = 2019, maze_seed = 2019, held_out = 0, config_path = None, config_json = None, world = None, threads = None, command_line = vec![]))]
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_json(
+    py: Python<'_>,
+    policies: Vec<Bound<'_, PyAny>>,
+    faults: Vec<String>,
+    episodes: u32,
+    seed: u64,
+    maze_seed: u64,
+    held_out: u32,
+    config_path: Option<&str>,
+    config_json: Option<&str>,
+    world: Option<&str>,
+    threads: Option<usize>,
+    command_line: Vec<String>,
+) -> PyResult<String> {
+    if episodes == 0 {
+        return Err(arg_error("episodes", "must be at least 1"));
+    }
+    if policies.is_empty() {
+        return Err(arg_error("policy", "give at least one policy"));
+    }
+    let policies: Vec<Box<dyn Policy>> = policies
+        .iter()
+        .map(|p| match p.cast::<PyPolicy>() {
+            Ok(obj) => Ok(obj.borrow().boxed()),
+            Err(_) => {
+                let name: String = p.extract().map_err(|_| {
+                    arg_error("policy", "expected a policy name, a policy file path or a Policy")
+                })?;
+                Ok(resolve(&name)?.boxed())
+            }
+        })
+        .collect::<PyResult<_>>()?;
+    if faults.is_empty() {
+        return Err(arg_error("fault", "give at least one fault spec"));
+    }
+    let scenarios: Vec<FaultScenario> = faults
+        .iter()
+        .map(|f| FaultScenario::parse(f).map_err(|e| arg_error("fault", e)))
+        .collect::<PyResult<_>>()?;
+    let sim = sim_config(config_path, config_json, world)?;
+    let worlds: Vec<EvalWorld> = (0..=u64::from(held_out))
+        .map(|k| {
+            let seed = maze_seed.wrapping_add(k);
+            let world = sim
+                .world
+                .build(&sim.maze, seed)
+                .map_err(|e| arg_error("world", e))?;
+            Ok(EvalWorld {
+                seed,
+                world: Arc::new(world),
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let protocol = EvalProtocol {
+        episodes,
+        seed,
+        ..EvalProtocol::default()
+    };
+    let pool = thread_pool(threads)?;
+    let started = Instant::now();
+    let (test, held) = py
+        .detach(|| {
+            pool.install(|| {
+                let mut test = Vec::new();
+                let mut held = Vec::new();
+                for policy in &policies {
+                    for scenario in &scenarios {
+                        let run = |ws: &[EvalWorld]| {
+                            evaluate(policy.as_ref(), scenario, &sim, &protocol, ws, &|| {})
+                        };
+                        test.push(run(&worlds[..1])?);
+                        if worlds.len() > 1 {
+                            held.push(run(&worlds[1..])?);
+                        }
+                    }
+                }
+                Ok::<_, ftnav_learn::eval::EvalError>((test, held))
+            })
+        })
+        .map_err(runtime)?;
+    let seeds = Seeds {
+        seed,
+        maze_seed,
+        held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
+    };
+    let file = ResultsFile {
+        ftnav_version: env!("CARGO_PKG_VERSION"),
+        command_line,
+        seeds: &seeds,
+        config: ConfigRecord {
+            sim: &sim,
+            protocol: &protocol,
+            policies: policies.iter().map(|p| p.name()).collect(),
+            faults: scenarios.iter().collect(),
+        },
+        results: test.iter().map(summarize_scenario).collect(),
+        held_out_results: held.iter().map(summarize_scenario).collect(),
+        timing: Timing {
+            seconds: started.elapsed().as_secs_f64(),
+            threads: pool.current_num_threads(),
+        },
+    };
+    serde_json::to_string(&file).map_err(runtime)
+}
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    format: String,
+    format_version: u32,
+    ftnav_version: String,
+    trainer: Trainer,
+}
+
+fn save_checkpoint(dir: &Path, trainer: Trainer) -> PyResult<Trainer> {
+    let cp = Checkpoint {
+        format: CHECKPOINT_FORMAT.into(),
+        format_version: CHECKPOINT_VERSION,
+        ftnav_version: env!("CARGO_PKG_VERSION").into(),
+        trainer,
+    };
+    let text = serde_json::to_vec(&cp).map_err(runtime)?;
+    write_atomic(&dir.join("checkpoint.json"), &text)?;
+    write_atomic(
+        &dir.join("training.csv"),
+        cp.trainer.training_csv().as_bytes(),
+    )?;
+    Ok(cp.trainer)
+}
+
+fn load_checkpoint(path: &Path) -> PyResult<Trainer> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| arg_error("out", format!("cannot read {shown}: {e}")))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| arg_error("out", format!("{shown} is not valid JSON: {e}")))?;
+    if value.get("format").and_then(|f| f.as_str()) != Some(CHECKPOINT_FORMAT)
+        || value.get("format_version").and_then(|v| v.as_u64())
+            != Some(u64::from(CHECKPOINT_VERSION))
+    {
+        return Err(arg_error(
+            "out",
+            format!("{shown} is not an ftnav checkpoint of version {CHECKPOINT_VERSION}"),
+        ));
+    }
+    let cp: Checkpoint = serde_json::from_value(value)
+        .map_err(|e| arg_error("out", format!("{shown} is damaged: {e}")))?;
+    let mut trainer = cp.trainer;
+    trainer
+        .after_resume()
+        .map_err(|e| arg_error("out", format!("{shown}: {e}")))?;
+    Ok(trainer)
+}
+
+fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
+    let chosen = trainer.chosen()?;
+    let cfg = trainer.config();
+    Some(PolicyFile {
+        format: POLICY_FORMAT.into(),
+        format_version: POLICY_FORMAT_VERSION,
+        ftnav_version: env!("CARGO_PKG_VERSION").into(),
+        architecture: cfg.architecture,
+        parameter_count: chosen.weights.len(),
+        weights: chosen.weights.clone(),
+        seed: cfg.seed,
+        generation: trainer.generation(),
+        score: chosen.score,
+        config: serde_json::json!({ "train": cfg, "sim": trainer.sim() }),
+    })
+}
+
+/// Trains a policy with the Rust trainer, checkpointing into `out`, and returns it.
+///
+/// A checkpoint already in `out` from the same settings is continued; one from other
+/// settings is an error. `on_generation(record)` (optional) is called with each
+/// generation's record as a dict.
+#[pyfunction]
+#[pyo3(signature = (out, policy = "simple", seed = 1, preset = "ftnav", generations = None, fine_tune = None, population = None, episodes_per_candidate = None, faults = None, restarts = None, hall_of_fame = None, validation_episodes = None, config_path = None, config_json = None, threads = None, checkpoint_every = 10, on_generation = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    py: Python<'_>,
+    out: PathBuf,
+    policy: &str,
+    seed: u64,
+    preset: &str,
+    generations: Option<u64>,
+    fine_tune: Option<u64>,
+    population: Option<usize>,
+    episodes_per_candidate: Option<usize>,
+    faults: Option<Vec<String>>,
+    restarts: Option<u32>,
+    hall_of_fame: Option<usize>,
+    validation_episodes: Option<usize>,
+    config_path: Option<&str>,
+    config_json: Option<&str>,
+    threads: Option<usize>,
+    checkpoint_every: u64,
+    on_generation: Option<Bound<'_, PyAny>>,
+) -> PyResult<PyPolicy> {
+    let arch = match policy {
+        "simple" => Architecture::Simple,
+        "fault-tolerant" => Architecture::FaultTolerant,
+        other => {
+            return Err(arg_error(
+                "policy",
+                format!("unknown architecture `{other}`; valid: simple, fault-tolerant"),
+            ))
+        }
+    };
+    let preset = Preset::parse(preset).ok_or_else(|| {
+        arg_error(
+            "preset",
+            format!(
+                "unknown preset `{preset}`; valid: {}",
+                Preset::ALL.map(Preset::name).join(", ")
+            ),
+        )
+    })?;
+    if checkpoint_every == 0 {
+        return Err(arg_error("checkpoint_every", "must be at least 1"));
+    }
+    let base = preset.sim_config(arch);
+    let sim = match (config_path, config_json) {
+        (Some(path), _) => SimConfig::from_toml_file_over(Path::new(path), &base)
+            .map_err(|e| arg_error("config", e))?,
+        (None, Some(_)) => sim_config(None, config_json, None)?,
+        (None, None) => base,
+    };
+    let mut cfg = preset.train_config(arch);
+    cfg.seed = seed;
+    if let Some(n) = generations {
+        cfg.generations = n;
+    }
+    if let Some(n) = fine_tune {
+        cfg.fine_tune_generations = n;
+    }
+    if let Some(n) = population {
+        cfg.population = n;
+    }
+    if let Some(n) = episodes_per_candidate {
+        cfg.episodes_per_candidate = n;
+    }
+    if let Some(n) = restarts {
+        cfg.restarts = n;
+    }
+    if let Some(n) = hall_of_fame {
+        cfg.hall_of_fame = n;
+    }
+    if let Some(n) = validation_episodes {
+        cfg.validation_episodes = n;
+    }
+    if let Some(list) = faults {
+        cfg.faults = list
+            .iter()
+            .map(|f| {
+                FaultScenario::parse(f)
+                    .map(|s| (s.name, 1.0))
+                    .map_err(|e| arg_error("faults", e))
+            })
+            .collect::<PyResult<_>>()?;
+    }
+    std::fs::create_dir_all(&out).map_err(|e| {
+        arg_error(
+            "out",
+            format!("cannot create folder {}: {e}", out.display()),
+        )
+    })?;
+    let checkpoint = out.join("checkpoint.json");
+    let mut trainer = if checkpoint.exists() {
+        let t = load_checkpoint(&checkpoint)?;
+        if t.config() != &cfg || t.sim() != &sim {
+            return Err(arg_error(
+                "out",
+                format!(
+                    "{} holds a run with other settings; give another folder or the same settings",
+                    checkpoint.display()
+                ),
+            ));
+        }
+        t
+    } else {
+        Trainer::new(cfg, sim).map_err(|e| arg_error("train", e))?
+    };
+    let pool = thread_pool(threads)?;
+    while !trainer.is_done() {
+        let record = py
+            .detach(|| pool.install(|| trainer.step()))
+            .map_err(runtime)?;
+        let interrupted = py.check_signals();
+        if interrupted.is_err() || trainer.generation() % checkpoint_every == 0 {
+            trainer = save_checkpoint(&out, trainer)?;
+        }
+        interrupted.map_err(|e| {
+            if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                PyKeyboardInterrupt::new_err(format!(
+                    "training interrupted at generation {}; the checkpoint in {} continues it",
+                    trainer.generation(),
+                    out.display()
+                ))
+            } else {
+                e
+            }
+        })?;
+        if let (Some(cb), Some(r)) = (&on_generation, record) {
+            let json = serde_json::to_string(&r).map_err(runtime)?;
+            let record = py.import("json")?.call_method1("loads", (json,))?;
+            cb.call1((record,))?;
+        }
+    }
+    trainer = save_checkpoint(&out, trainer)?;
+    let file = policy_file(&trainer)
+        .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
+    let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
+    write_atomic(&out.join("policy.json"), text.as_bytes())?;
+    Ok(PyPolicy::from_file(file, None))
+}

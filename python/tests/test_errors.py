@@ -1,0 +1,86 @@
+"""Bad arguments raise Python exceptions that name the argument."""
+
+import gymnasium
+import numpy as np
+import pytest
+
+import ftnav
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"fault": "frnt"}, "fault"),
+        ({"fault": "dropout:right=7"}, "fault"),
+        ({"config": "/no/such/file.toml"}, "config"),
+        ({"config": {"episode": {"max_steps": 0}}}, "config"),
+        ({"config": {"no_such_section": 1}}, "config"),
+        ({"world": "moon"}, "world"),
+        ({"world": "/no/such/map.toml"}, "world"),
+        ({"observation": "pixels"}, "observation"),
+        ({"maze_seed": -1}, "maze_seed"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_constructor_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=f"^{name}: "):
+        ftnav.MazeEnv(**kwargs)
+
+
+def test_bad_arguments_through_make_and_make_vec():
+    with pytest.raises(ValueError, match="^fault: unknown fault scenario `frnt`"):
+        gymnasium.make("ftnav/Maze-v0", fault="frnt")
+    with pytest.raises(ValueError, match="^fault: "):
+        gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, fault="frnt")
+    with pytest.raises(ValueError, match="^config: "):
+        gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, config="/no/such.toml")
+
+
+@pytest.mark.parametrize("action", [[1.0, 1.0, 1.0], [1.0], [[1.0, 1.0]], [np.nan, 0.0]])
+def test_bad_actions(action):
+    env = ftnav.MazeEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="^action: "):
+        env.step(np.array(action))
+
+
+def test_bad_vector_actions_and_options():
+    env = ftnav.MazeVectorEnv(num_envs=3)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="^actions: "):
+        env.step(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="^actions: "):
+        env.step(np.full((3, 2), np.inf))
+    with pytest.raises(ValueError, match="^options: "):
+        env.reset(options={"faults": "front"})
+    with pytest.raises(ValueError, match="^fault: "):
+        ftnav.MazeVectorEnv(num_envs=3, fault=["none", "front"])
+    with pytest.raises(ValueError, match="^num_envs: "):
+        ftnav.MazeVectorEnv(num_envs=0)
+    with pytest.raises(ValueError, match="^seed: "):
+        env.reset(seed=[1, 2])
+
+
+def test_bad_policy_evaluate_and_train_arguments(tmp_path):
+    with pytest.raises(ValueError, match="^policy: unknown policy"):
+        ftnav.load_policy("nope")
+    with pytest.raises(ValueError, match="^policy: "):
+        ftnav.load_policy(str(tmp_path / "missing.json"))
+    with pytest.raises(ValueError, match="^weights: "):
+        ftnav.policy_from_weights("simple", [0.0] * 3)
+    with pytest.raises(ValueError, match="^obs: "):
+        ftnav.load_policy("simple").act([0.0] * 5)
+    with pytest.raises(ValueError, match="^policy: "):
+        ftnav.load_policy("fault-tolerant").act([0.0] * 13)
+    with pytest.raises(ValueError, match="^fault: "):
+        ftnav.evaluate("simple", faults="frnt", episodes=1)
+    with pytest.raises(ValueError, match="^policy: "):
+        ftnav.evaluate("nope", episodes=1)
+    with pytest.raises(ValueError, match="^config: "):
+        ftnav.evaluate("simple", episodes=1, config="/no/such.toml")
+    with pytest.raises(ValueError, match="^policy: "):
+        ftnav.train("big", out=tmp_path / "t")
+    with pytest.raises(ValueError, match="^preset: "):
+        ftnav.train(out=tmp_path / "t", preset="fast")
+    with pytest.raises(ValueError, match="^faults: "):
+        ftnav.train(out=tmp_path / "t", faults=["frnt"])
