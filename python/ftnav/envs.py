@@ -40,8 +40,8 @@ class MazeEnv(gymnasium.Env):
       the 8 × 4 grid; 0 for a step that ends in a collision).
     - **terminated** on a collision, **truncated** at the episode's step limit (60).
     - **info**: ``pose`` (x, y, θ), ``distance`` (m), ``coverage_cells``, ``working`` (ξ),
-      ``step``, ``elapsed`` (s), ``readings`` and ``true_ranges`` (m), ``collided``,
-      ``episode_seed``.
+      ``step``, ``elapsed`` (s), ``readings`` and ``true_ranges`` (m), ``collided``.
+      :attr:`episode_seed` is the simulator seed of the current episode.
 
     Arguments: ``fault`` — any ftnav fault spec (``"front"``, ``"dropout:right=0.3"``,
     ``"dead:left+motor:right=0.5@10"``); ``maze_seed`` — a fixed maze (None: a fresh maze
@@ -118,6 +118,11 @@ class MazeEnv(gymnasium.Env):
         if self.render_mode != "rgb_array":
             return None
         return draw(self._sim.render_data())
+
+    @property
+    def episode_seed(self) -> int:
+        """The simulator seed of the current episode (a 64-bit unsigned integer)."""
+        return self._sim.episode_seed
 
     @property
     def max_steps(self) -> int:

@@ -15,6 +15,7 @@ _CONE = (120, 200, 120)
 _CONE_DEAD = (190, 190, 190)
 
 LONG_SIDE_PX = 640
+DEAD_CONE_M = 0.15
 MARGIN_PX = 12
 
 
@@ -91,7 +92,9 @@ def draw(data) -> np.ndarray:
     """An RGB image (H × W × 3, uint8) of the state described by ``Sim.render_data()``."""
     c = Canvas(data["bounds"])
     for apex_x, apex_y, direction, half, reading, working in data["cones"]:
-        c.wedge((apex_x, apex_y), direction, half, reading, _CONE if working else _CONE_DEAD, 0.45)
+        # A dead sensor reads its maximum range: it is drawn as a short grey stub.
+        radius = reading if working else min(reading, DEAD_CONE_M)
+        c.wedge((apex_x, apex_y), direction, half, radius, _CONE if working else _CONE_DEAD, 0.45)
     trail = data["trail"]
     for a, b in zip(trail[:-1], trail[1:]):
         c.line(a, b, 2.0, _TRAIL)

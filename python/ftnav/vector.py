@@ -30,7 +30,7 @@ class MazeVectorEnv(VectorEnv):
     ``fault`` is one fault spec for all environments or a list with one per environment;
     ``reset(seed=s)`` seeds environment i with ``s + i`` (a list gives each its own).
     ``info`` holds arrays ``pose`` (N × 3), ``distance``, ``coverage_cells``, ``step``,
-    ``working`` (N × 3), ``episode_seed``, each with its ``_key`` mask.
+    ``working`` (N × 3), each with its ``_key`` mask.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -117,6 +117,7 @@ class MazeVectorEnv(VectorEnv):
 
     def _unpack(self, out: dict):
         n = self.num_envs
+        self._episode_seeds = out["episode_seed"]
         obs = np.frombuffer(out["obs"], dtype=np.float64).reshape(n, self._dim)
         reward = np.frombuffer(out["reward"], dtype=np.float64)
         terminated = np.frombuffer(out["terminated"], dtype=np.bool_)
@@ -133,10 +134,13 @@ class MazeVectorEnv(VectorEnv):
             "_step": mask,
             "working": np.frombuffer(out["working"], dtype=np.bool_).reshape(n, 3),
             "_working": mask,
-            "episode_seed": np.frombuffer(out["episode_seed"], dtype=np.uint64),
-            "_episode_seed": mask,
         }
         return obs, reward, terminated, truncated, info
+
+    @property
+    def episode_seeds(self) -> np.ndarray:
+        """The simulator seed of each environment's current episode (uint64)."""
+        return np.frombuffer(self._episode_seeds, dtype=np.uint64).copy()
 
     def close_extras(self, **kwargs):
         self._sim = None

@@ -199,7 +199,6 @@ pub fn info_dict<'py>(
     py: Python<'py>,
     info: &Info,
     working: [bool; 3],
-    episode_seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("pose", (info.pose.x, info.pose.y, info.pose.theta))?;
@@ -214,6 +213,5 @@ pub fn info_dict<'py>(
         (info.true_ranges[0], info.true_ranges[1], info.true_ranges[2]),
     )?;
     d.set_item("collided", info.collided)?;
-    d.set_item("episode_seed", episode_seed)?;
     Ok(d)
 }

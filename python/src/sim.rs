@@ -73,6 +73,12 @@ impl Sim {
         self.encoder_bound
     }
 
+    /// The simulator seed of the current episode.
+    #[getter]
+    fn episode_seed(&self) -> u64 {
+        self.episode_seed
+    }
+
     /// Policy steps per episode.
     #[getter]
     fn max_steps(&self) -> u32 {
@@ -187,6 +193,6 @@ impl Sim {
 
 impl Sim {
     fn info<'py>(&self, py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyDict>> {
-        info_dict(py, &s.info, s.observation.working, self.episode_seed)
+        info_dict(py, &s.info, s.observation.working)
     }
 }

@@ -50,8 +50,9 @@ def test_same_seed_same_trajectory_other_seed_other(env_id):
 def test_unseeded_resets_continue_the_seed_sequence():
     env = ftnav.MazeEnv()
     env.reset(seed=3)
-    _, i1 = env.reset()
-    assert i1["episode_seed"] == ftnav.derive_seed(3, [1])
+    assert env.episode_seed == 3
+    env.reset()
+    assert env.episode_seed == ftnav.derive_seed(3, [1])
 
 
 def test_observation_layouts_and_info():
