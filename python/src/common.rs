@@ -207,10 +207,17 @@ pub fn info_dict<'py>(
     d.set_item("working", (working[0], working[1], working[2]))?;
     d.set_item("step", info.step)?;
     d.set_item("elapsed", info.elapsed)?;
-    d.set_item("readings", (info.readings[0], info.readings[1], info.readings[2]))?;
+    d.set_item(
+        "readings",
+        (info.readings[0], info.readings[1], info.readings[2]),
+    )?;
     d.set_item(
         "true_ranges",
-        (info.true_ranges[0], info.true_ranges[1], info.true_ranges[2]),
+        (
+            info.true_ranges[0],
+            info.true_ranges[1],
+            info.true_ranges[2],
+        ),
     )?;
     d.set_item("collided", info.collided)?;
     Ok(d)

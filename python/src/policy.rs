@@ -19,7 +19,10 @@ const SHIPPED: [(&str, &str); 4] = [
         "fault-tolerant",
         include_str!("../../policies/fault-tolerant.json"),
     ),
-    ("paper-simple", include_str!("../../policies/paper-simple.json")),
+    (
+        "paper-simple",
+        include_str!("../../policies/paper-simple.json"),
+    ),
     (
         "paper-fault-tolerant",
         include_str!("../../policies/paper-fault-tolerant.json"),

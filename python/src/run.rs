@@ -124,7 +124,10 @@ pub fn evaluate_json(
             Ok(obj) => Ok(obj.borrow().boxed()),
             Err(_) => {
                 let name: String = p.extract().map_err(|_| {
-                    arg_error("policy", "expected a policy name, a policy file path or a Policy")
+                    arg_error(
+                        "policy",
+                        "expected a policy name, a policy file path or a Policy",
+                    )
                 })?;
                 Ok(resolve(&name)?.boxed())
             }
@@ -407,8 +410,8 @@ pub fn train(
         }
     }
     trainer = save_checkpoint(&out, trainer)?;
-    let file = policy_file(&trainer)
-        .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
+    let file =
+        policy_file(&trainer).ok_or_else(|| runtime("the run ended without a chosen solution"))?;
     let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
     write_atomic(&out.join("policy.json"), text.as_bytes())?;
     Ok(PyPolicy::from_file(file, None))

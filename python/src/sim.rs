@@ -1,13 +1,17 @@
 //! One environment: the native side of `ftnav.MazeEnv`.
 
 use crate::common::{
-    check_action, command, encoder_bound, fault_spec, info_dict, new_env, sim_config, EpisodeSeeds, ObsKind,
+    check_action, command, encoder_bound, fault_spec, info_dict, new_env, sim_config, EpisodeSeeds,
+    ObsKind,
 };
 use ftnav_sim::env::{Env, ResetOptions, Step};
 use ftnav_sim::faults::FaultSpec;
 use ftnav_sim::sensor::SensorRig;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+/// What `step` returns: (observation, reward, terminated, truncated, info).
+type StepResult<'py> = (Vec<f64>, f64, bool, bool, Bound<'py, PyDict>);
 
 /// One simulated robot in its world, with Gymnasium's reset / step.
 #[pyclass(module = "ftnav._ftnav")]
@@ -128,17 +132,15 @@ impl Sim {
         self.readings_at.clear();
         self.readings_at.push((p.x, p.y, p.theta));
         let step = *self.env.last_step();
-        Ok((self.kind.values(&obs, self.encoder_bound), self.info(py, &step)?))
+        Ok((
+            self.kind.values(&obs, self.encoder_bound),
+            self.info(py, &step)?,
+        ))
     }
 
     /// One policy step with wheel speeds (left, right) in [−1, 1] (× 50 motor units);
     /// returns (observation, reward, terminated, truncated, info).
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        left: f64,
-        right: f64,
-    ) -> PyResult<(Vec<f64>, f64, bool, bool, Bound<'py, PyDict>)> {
+    fn step<'py>(&mut self, py: Python<'py>, left: f64, right: f64) -> PyResult<StepResult<'py>> {
         check_action([left, right], "action")?;
         let s = self.env.step(command([left, right]));
         let p = s.info.pose;

@@ -92,36 +92,69 @@ pub struct VecSim {
     encoder_bound: f64,
     maze_seed: Option<u64>,
     pool: Option<rayon::ThreadPool>,
+    out: Batch,
 }
 
-fn f64_bytes<'py>(
-    py: Python<'py>,
-    n: usize,
-    width: usize,
-    value: impl Fn(usize, usize) -> f64,
-) -> Bound<'py, PyByteArray> {
-    PyByteArray::new_with(py, n * width * 8, |buf| {
-        for (k, chunk) in buf.chunks_exact_mut(8).enumerate() {
-            chunk.copy_from_slice(&value(k / width, k % width).to_ne_bytes());
+/// The batch outputs of the last reset or step, one contiguous array per output.
+#[derive(Default)]
+struct Batch {
+    obs: Vec<f64>,
+    reward: Vec<f64>,
+    terminated: Vec<u8>,
+    truncated: Vec<u8>,
+    pose: Vec<f64>,
+    distance: Vec<f64>,
+    coverage_cells: Vec<f64>,
+    step: Vec<f64>,
+    working: Vec<u8>,
+    episode_seed: Vec<u64>,
+}
+
+impl Batch {
+    /// Gathers every slot's output in one pass over the slots.
+    fn gather(&mut self, slots: &[Slot], dim: usize) {
+        let b = self;
+        for v in [&mut b.obs, &mut b.reward, &mut b.pose, &mut b.distance] {
+            v.clear();
+        }
+        b.coverage_cells.clear();
+        b.step.clear();
+        b.terminated.clear();
+        b.truncated.clear();
+        b.working.clear();
+        b.episode_seed.clear();
+        for slot in slots {
+            let o = &slot.out;
+            b.obs.extend_from_slice(&o.obs[..dim]);
+            b.reward.push(o.reward);
+            b.terminated.push(u8::from(o.terminated));
+            b.truncated.push(u8::from(o.truncated));
+            b.pose.extend_from_slice(&o.pose);
+            b.distance.push(o.distance);
+            b.coverage_cells.push(f64::from(o.coverage_cells));
+            b.step.push(f64::from(o.step));
+            b.working.extend(o.working.map(u8::from));
+            b.episode_seed.push(o.episode_seed);
+        }
+    }
+}
+
+fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyByteArray>> {
+    PyByteArray::new_with(py, values.len() * 8, |buf| {
+        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
+            chunk.copy_from_slice(&v.to_ne_bytes());
         }
         Ok(())
     })
-    .expect("allocating a bytearray")
 }
 
-fn u8_bytes<'py>(
-    py: Python<'py>,
-    n: usize,
-    width: usize,
-    value: impl Fn(usize, usize) -> bool,
-) -> Bound<'py, PyByteArray> {
-    PyByteArray::new_with(py, n * width, |buf| {
-        for (k, b) in buf.iter_mut().enumerate() {
-            *b = u8::from(value(k / width, k % width));
+fn u64_bytes<'py>(py: Python<'py>, values: &[u64]) -> PyResult<Bound<'py, PyByteArray>> {
+    PyByteArray::new_with(py, values.len() * 8, |buf| {
+        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
+            chunk.copy_from_slice(&v.to_ne_bytes());
         }
         Ok(())
     })
-    .expect("allocating a bytearray")
 }
 
 #[pymethods]
@@ -177,6 +210,7 @@ impl VecSim {
             encoder_bound,
             maze_seed,
             pool,
+            out: Batch::default(),
         })
     }
 
@@ -201,7 +235,9 @@ impl VecSim {
     /// Worker threads stepping the batch.
     #[getter]
     fn num_threads(&self) -> usize {
-        self.pool.as_ref().map_or(1, rayon::ThreadPool::current_num_threads)
+        self.pool
+            .as_ref()
+            .map_or(1, rayon::ThreadPool::current_num_threads)
     }
 
     /// Sets the faults of the following episodes (one spec for all, or one per env).
@@ -283,7 +319,8 @@ impl VecSim {
         let slots = &mut self.slots;
         let pool = &self.pool;
         py.detach(|| {
-            let work = |(slot, a): (&mut Slot, &[f64])| slot.step(kind, bound, maze_seed, [a[0], a[1]]);
+            let work =
+                |(slot, a): (&mut Slot, &[f64])| slot.step(kind, bound, maze_seed, [a[0], a[1]]);
             match pool {
                 None => slots.iter_mut().zip(values.chunks_exact(2)).for_each(work),
                 Some(p) => p.install(|| {
@@ -299,7 +336,11 @@ impl VecSim {
     }
 }
 
-fn run_all(pool: &Option<rayon::ThreadPool>, slots: &mut [Slot], f: impl Fn(&mut Slot) + Sync + Send) {
+fn run_all(
+    pool: &Option<rayon::ThreadPool>,
+    slots: &mut [Slot],
+    f: impl Fn(&mut Slot) + Sync + Send,
+) {
     match pool {
         None => slots.iter_mut().for_each(f),
         Some(p) => p.install(|| slots.par_iter_mut().with_min_len(16).for_each(f)),
@@ -329,29 +370,19 @@ impl VecSim {
                 "environment {i} could not reset: {e}"
             )));
         }
-        let n = self.slots.len();
-        let dim = self.kind.size();
-        let o = |i: usize| &self.slots[i].out;
+        self.out.gather(&self.slots, self.kind.size());
+        let b = &self.out;
         let d = PyDict::new(py);
-        d.set_item("obs", f64_bytes(py, n, dim, |i, j| o(i).obs[j]))?;
-        d.set_item("reward", f64_bytes(py, n, 1, |i, _| o(i).reward))?;
-        d.set_item("terminated", u8_bytes(py, n, 1, |i, _| o(i).terminated))?;
-        d.set_item("truncated", u8_bytes(py, n, 1, |i, _| o(i).truncated))?;
-        d.set_item("pose", f64_bytes(py, n, 3, |i, j| o(i).pose[j]))?;
-        d.set_item("distance", f64_bytes(py, n, 1, |i, _| o(i).distance))?;
-        d.set_item(
-            "coverage_cells",
-            f64_bytes(py, n, 1, |i, _| f64::from(o(i).coverage_cells)),
-        )?;
-        d.set_item("step", f64_bytes(py, n, 1, |i, _| f64::from(o(i).step)))?;
-        d.set_item("working", u8_bytes(py, n, 3, |i, j| o(i).working[j]))?;
-        let seeds = PyByteArray::new_with(py, n * 8, |buf| {
-            for (chunk, slot) in buf.chunks_exact_mut(8).zip(&self.slots) {
-                chunk.copy_from_slice(&slot.out.episode_seed.to_ne_bytes());
-            }
-            Ok(())
-        })?;
-        d.set_item("episode_seed", seeds)?;
+        d.set_item("obs", f64_bytes(py, &b.obs)?)?;
+        d.set_item("reward", f64_bytes(py, &b.reward)?)?;
+        d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
+        d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
+        d.set_item("pose", f64_bytes(py, &b.pose)?)?;
+        d.set_item("distance", f64_bytes(py, &b.distance)?)?;
+        d.set_item("coverage_cells", f64_bytes(py, &b.coverage_cells)?)?;
+        d.set_item("step", f64_bytes(py, &b.step)?)?;
+        d.set_item("working", PyByteArray::new(py, &b.working))?;
+        d.set_item("episode_seed", u64_bytes(py, &b.episode_seed)?)?;
         Ok(d)
     }
 }
