@@ -48,56 +48,14 @@ pub fn check_output_names(dir: &Path, names: &[&str]) -> CliResult {
     Ok(())
 }
 
-/// Writes a set of files into `dir` all or nothing: every file is first written (and
-/// synced) into a temporary folder inside `dir`; then each file already in `dir` is moved
-/// aside into that folder and the new one moved in. If any step fails, the files moved
-/// aside are put back, so `dir` holds either all the new files or all the old ones; the
-/// temporary folder is removed in both cases.
+/// Writes a set of files into `dir` all or nothing
+/// ([`ftnav_sim::files::write_files_atomic`]), after [`check_output_names`] (so a folder in
+/// the way is bad input, exit 2).
 pub fn write_files_atomic(dir: &Path, files: &[(&str, &[u8])]) -> CliResult {
     let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
     check_output_names(dir, &names)?;
-    let tmp = dir.join(format!(".ftnav-tmp.{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir(&tmp)
-        .with_context(|| format!("cannot create {}", tmp.display()))
-        .map_err(CliError::Failure)?;
-    let result = stage_and_swap(dir, &tmp, files);
-    let _ = std::fs::remove_dir_all(&tmp);
-    result.map_err(CliError::Failure)
-}
-
-fn stage_and_swap(dir: &Path, tmp: &Path, files: &[(&str, &[u8])]) -> anyhow::Result<()> {
-    let new = tmp.join("new");
-    let old = tmp.join("old");
-    std::fs::create_dir(&new)?;
-    std::fs::create_dir(&old)?;
-    for (name, bytes) in files {
-        write_atomic(&new.join(name), bytes)?;
-    }
-    // (name, whether an old file was moved aside) of every name swapped so far.
-    let mut done: Vec<(&str, bool)> = Vec::new();
-    let swapped = files.iter().try_for_each(|(name, _)| {
-        let target = dir.join(name);
-        let had_old = target.exists();
-        if had_old {
-            std::fs::rename(&target, old.join(name))
-                .with_context(|| format!("cannot replace {}", target.display()))?;
-        }
-        done.push((name, had_old));
-        std::fs::rename(new.join(name), &target)
-            .with_context(|| format!("cannot write {}", target.display()))
-    });
-    if swapped.is_err() {
-        for (name, had_old) in done.into_iter().rev() {
-            let target = dir.join(name);
-            if had_old {
-                let _ = std::fs::rename(old.join(name), &target);
-            } else {
-                let _ = std::fs::remove_file(&target);
-            }
-        }
-    }
-    swapped
+    ftnav_sim::files::write_files_atomic(dir, files)
+        .map_err(|e| CliError::Failure(anyhow::Error::new(e)))
 }
 
 #[cfg(test)]

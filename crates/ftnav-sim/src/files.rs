@@ -153,9 +153,99 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     })
 }
 
+/// Writes a set of files into `dir` all or nothing: every file is first written (and
+/// synced) into a temporary folder inside `dir`; then each file already in `dir` is moved
+/// aside into that folder and the new one moved in. If any step fails, the files moved
+/// aside are put back, so `dir` holds either all the new files or all the old ones; the
+/// temporary folder is removed in both cases. A name taken by anything but a regular file
+/// (a folder, a FIFO) is refused before anything is written.
+pub fn write_files_atomic(dir: &Path, files: &[(&str, &[u8])]) -> io::Result<()> {
+    for (name, _) in files {
+        let path = dir.join(name);
+        if let Ok(m) = std::fs::symlink_metadata(&path) {
+            if !m.is_file() {
+                let what = if m.is_dir() {
+                    "a folder"
+                } else {
+                    "not a regular file"
+                };
+                return Err(io::Error::other(format!(
+                    "cannot write {}: it is {what}",
+                    path.display()
+                )));
+            }
+        }
+    }
+    let tmp = dir.join(format!(".ftnav-tmp.{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp)
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot create {}: {e}", tmp.display())))?;
+    let result = stage_and_swap(dir, &tmp, files);
+    let _ = std::fs::remove_dir_all(&tmp);
+    result
+}
+
+fn stage_and_swap(dir: &Path, tmp: &Path, files: &[(&str, &[u8])]) -> io::Result<()> {
+    let with_path = |path: &Path, what: &str| {
+        let shown = path.display().to_string();
+        let what = what.to_string();
+        move |e: io::Error| io::Error::new(e.kind(), format!("cannot {what} {shown}: {e}"))
+    };
+    let new = tmp.join("new");
+    let old = tmp.join("old");
+    std::fs::create_dir(&new)?;
+    std::fs::create_dir(&old)?;
+    for (name, bytes) in files {
+        let path = new.join(name);
+        write_atomic(&path, bytes).map_err(with_path(&path, "write"))?;
+    }
+    // (name, whether an old file was moved aside) of every name swapped so far.
+    let mut done: Vec<(&str, bool)> = Vec::new();
+    let swapped = files.iter().try_for_each(|(name, _)| {
+        let target = dir.join(name);
+        let had_old = target.exists();
+        if had_old {
+            std::fs::rename(&target, old.join(name)).map_err(with_path(&target, "replace"))?;
+        }
+        done.push((name, had_old));
+        std::fs::rename(new.join(name), &target).map_err(with_path(&target, "write"))
+    });
+    if swapped.is_err() {
+        for (name, had_old) in done.into_iter().rev() {
+            let target = dir.join(name);
+            if had_old {
+                let _ = std::fs::rename(old.join(name), &target);
+            } else {
+                let _ = std::fs::remove_file(&target);
+            }
+        }
+    }
+    swapped
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_set_is_written_whole_or_not_at_all() {
+        let d = scratch("set");
+        write_files_atomic(&d, &[("a", b"1"), ("b", b"2")]).unwrap();
+        write_files_atomic(&d, &[("a", b"3"), ("b", b"4")]).unwrap();
+        assert_eq!(std::fs::read(d.join("a")).unwrap(), b"3");
+        // A folder in the way of the second file: nothing changes, nothing is left over.
+        std::fs::create_dir(d.join("c")).unwrap();
+        let e = write_files_atomic(&d, &[("a", b"5"), ("c", b"6")]).unwrap_err();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        assert_eq!(std::fs::read(d.join("a")).unwrap(), b"3");
+        let mut names: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["a", "b", "c"]);
+        let _ = std::fs::remove_dir_all(&d);
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("ftnav-files-{name}-{}", std::process::id()));

@@ -8,7 +8,7 @@ use crate::output::{check_output_names, write_files_atomic, write_json};
 use crate::progress;
 use ftnav_learn::checkpoint;
 use ftnav_learn::cmaes::Mode;
-use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
+use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::train::{FaultSampling, SearchScaling, Trainer, Warmup};
 use ftnav_sim::faults::WeightedScenario;
 use std::path::{Path, PathBuf};
@@ -49,20 +49,7 @@ fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
 
 /// The policy file of a finished (or stopped) run.
 pub fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
-    let chosen = trainer.chosen()?;
-    let cfg = trainer.config();
-    Some(PolicyFile {
-        format: POLICY_FORMAT.into(),
-        format_version: POLICY_FORMAT_VERSION,
-        ftnav_version: env!("CARGO_PKG_VERSION").into(),
-        architecture: cfg.architecture,
-        parameter_count: chosen.weights.len(),
-        weights: chosen.weights.clone(),
-        seed: cfg.seed,
-        generation: trainer.generation(),
-        score: chosen.score,
-        config: serde_json::json!({ "train": cfg, "sim": trainer.sim() }),
-    })
+    PolicyFile::from_trainer(trainer, env!("CARGO_PKG_VERSION"))
 }
 
 fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {

@@ -141,6 +141,25 @@ pub enum PolicyFileError {
 }
 
 impl PolicyFile {
+    /// The policy file of a finished (or stopped) training run: its chosen solution with
+    /// the run's settings, tagged with `ftnav_version`. `None` before a solution is chosen.
+    pub fn from_trainer(trainer: &crate::train::Trainer, ftnav_version: &str) -> Option<Self> {
+        let chosen = trainer.chosen()?;
+        let cfg = trainer.config();
+        Some(PolicyFile {
+            format: POLICY_FORMAT.into(),
+            format_version: POLICY_FORMAT_VERSION,
+            ftnav_version: ftnav_version.into(),
+            architecture: cfg.architecture,
+            parameter_count: chosen.weights.len(),
+            weights: chosen.weights.clone(),
+            seed: cfg.seed,
+            generation: trainer.generation(),
+            score: chosen.score,
+            config: serde_json::json!({ "train": cfg, "sim": trainer.sim() }),
+        })
+    }
+
     /// Parses and checks a policy file's text; `path` names it in errors.
     pub fn from_json(text: &str, path: &str) -> Result<Self, PolicyFileError> {
         let value: serde_json::Value =
