@@ -192,7 +192,7 @@ impl Plot for BoxPlot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, gallery_dir};
+    use crate::figures::testutil::check_figure;
 
     #[test]
     fn tukey_whiskers_stop_at_the_last_episode_inside_the_fences() {
@@ -256,27 +256,5 @@ mod tests {
             distance_boxplot(p, "b", "t", &[("a", &[1.0, f64::NAN])], false),
             Err(FigureError::NonFinite { .. })
         ));
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_boxplot() {
-        let wave = |k: f64, spread: f64| -> Vec<f64> {
-            (0..100)
-                .map(|i| {
-                    k + spread * ((f64::from(i) * 0.7).sin() + 0.3 * (f64::from(i) * 2.3).cos())
-                })
-                .chain([0.8, 2.0])
-                .collect()
-        };
-        let (a, b, c) = (wave(11.0, 0.6), wave(10.8, 1.4), wave(4.0, 2.0));
-        distance_boxplot(
-            &gallery_dir(),
-            "boxplot",
-            "Distance per episode (no fault)",
-            &[("simple", &a), ("fault-tolerant", &b), ("Braitenberg", &c)],
-            true,
-        )
-        .unwrap();
     }
 }

@@ -322,7 +322,7 @@ impl Plot for HeatPlot<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, gallery_dir, small_world};
+    use crate::figures::testutil::{check_figure, small_world};
 
     #[test]
     fn viridis_ends_and_log_scale() {
@@ -438,29 +438,5 @@ mod tests {
             coverage_heatmaps(p, "c", "t", &w, &five),
             Err(FigureError::Invalid { .. })
         ));
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_heatmap() {
-        let sample = crate::figures::testutil::braitenberg_sample();
-        let panels: Vec<_> = sample
-            .results
-            .iter()
-            .map(|(label, r)| CoveragePanel {
-                label,
-                counts: r.coverage_map.visits(),
-                cols: r.coverage_map.cols(),
-                rows: r.coverage_map.rows(),
-            })
-            .collect();
-        coverage_heatmaps(
-            &gallery_dir(),
-            "heatmap",
-            "Coverage of the Braitenberg vehicle (test maze)",
-            &sample.world,
-            &panels,
-        )
-        .unwrap();
     }
 }

@@ -171,7 +171,7 @@ impl Plot for HistogramPlot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, entry, gallery_dir};
+    use crate::figures::testutil::{check_figure, entry};
 
     #[test]
     fn one_histogram_has_title_axes_and_counts() {
@@ -244,19 +244,5 @@ mod tests {
             Err(FigureError::BadStem { .. })
         ));
         assert_eq!(std::fs::read_dir(p).unwrap().count(), 0, "nothing written");
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_histogram() {
-        let a = entry("simple", "none", vec![4, 3, 2, 3, 4, 84], 0.84);
-        let b = entry("fault-tolerant", "none", vec![6, 4, 3, 3, 4, 80], 0.8);
-        steps_histograms(
-            &gallery_dir(),
-            "histogram",
-            "Steps survived, no fault (100 episodes each)",
-            &[("simple", &a), ("fault-tolerant", &b)],
-        )
-        .unwrap();
     }
 }

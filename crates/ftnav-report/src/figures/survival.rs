@@ -189,7 +189,7 @@ impl Plot for SurvivalPlot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, entry, gallery_dir};
+    use crate::figures::testutil::{check_figure, entry};
 
     #[test]
     fn bars_are_labelled_and_annotated() {
@@ -258,35 +258,5 @@ mod tests {
             survival_bars(p, "s", "t", &[("x", &e)]),
             Err(FigureError::Invalid { .. })
         ));
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_survival() {
-        let rows: Vec<(String, ResultEntry)> = [
-            ("simple", "none", 0.84),
-            ("simple", "front", 0.0),
-            ("simple", "sides", 0.95),
-            ("fault-tolerant", "none", 0.8),
-            ("fault-tolerant", "front", 0.5),
-            ("fault-tolerant", "sides", 0.6),
-            ("braitenberg", "none", 0.1),
-        ]
-        .iter()
-        .map(|&(p, f, s)| {
-            let mut e = entry(p, f, vec![1; 6], s);
-            let (lo, hi) = crate::stats::wilson_interval((s * 100.0).round() as u64, 100, 0.95);
-            e.survival_ci95 = [lo, hi];
-            (format!("{p} / {f}"), e)
-        })
-        .collect();
-        let bars: Vec<(&str, &ResultEntry)> = rows.iter().map(|(l, e)| (l.as_str(), e)).collect();
-        survival_bars(
-            &gallery_dir(),
-            "survival",
-            "Survival by policy and fault (100 episodes each)",
-            &bars,
-        )
-        .unwrap();
     }
 }

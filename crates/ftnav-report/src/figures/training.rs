@@ -185,7 +185,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, gallery_dir};
+    use crate::figures::testutil::check_figure;
 
     /// A rising curve of `main` generations, then `fine` of fine-tuning, then a Done row.
     fn history(main: u64, fine: u64, top: f64) -> Vec<GenerationRecord> {
@@ -300,27 +300,5 @@ mod tests {
             training_curves(p, "t", "t", &[run; 4]),
             Err(FigureError::Invalid { .. })
         ));
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_training() {
-        let (a, b) = (history(120, 30, 546.25), history(120, 30, 158.375));
-        training_curves(
-            &gallery_dir(),
-            "training",
-            "CMA-ES training (synthetic curves)",
-            &[
-                TrainingRun {
-                    label: "simple network",
-                    history: &a,
-                },
-                TrainingRun {
-                    label: "fault-tolerant network",
-                    history: &b,
-                },
-            ],
-        )
-        .unwrap();
     }
 }

@@ -285,7 +285,7 @@ impl TrajectoryPlot<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::testutil::{check_figure, gallery_dir, small_world};
+    use crate::figures::testutil::{check_figure, small_world};
 
     fn zigzag(index: u32, collided: bool) -> Trajectory {
         let poses: Vec<[f64; 3]> = (0..=40)
@@ -409,31 +409,5 @@ mod tests {
                 Err(FigureError::Invalid { .. })
             ));
         }
-    }
-
-    #[test]
-    #[ignore = "writes sample figures to /tmp/ftnav-figs (or $FTNAV_FIGS_DIR)"]
-    fn gallery_trajectory() {
-        let sample = crate::figures::testutil::braitenberg_sample();
-        let r = &sample.results[0].1;
-        let labels: Vec<String> = r.trajectories.iter().map(episode_label).collect();
-        let items: Vec<(&str, &Trajectory)> = labels
-            .iter()
-            .map(String::as_str)
-            .zip(&r.trajectories)
-            .collect();
-        let style = TrajectoryStyle {
-            cone_every: 30,
-            ..TrajectoryStyle::default()
-        };
-        trajectories(
-            &gallery_dir(),
-            "trajectory",
-            "Braitenberg vehicle, no fault: example episodes",
-            &sample.world,
-            &items,
-            &style,
-        )
-        .unwrap();
     }
 }
