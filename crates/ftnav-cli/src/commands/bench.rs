@@ -220,11 +220,13 @@ fn print_report(report: &BenchReport, threads: usize) {
     }
     if let Some(t) = &report.training {
         println!(
-            "  training generation (16 × 8 episodes), simple, {threads} threads:         {:>8.4} s",
+            "  training generation (16 × 8 episodes), {}, {threads} threads:         {:>8.4} s",
+            Architecture::Simple.name(),
             t.generation_seconds_simple
         );
         println!(
-            "  training generation (16 × 8 episodes), fault-tolerant, {threads} threads: {:>8.4} s",
+            "  training generation (16 × 8 episodes), {}, {threads} threads: {:>8.4} s",
+            Architecture::FaultTolerant.name(),
             t.generation_seconds_fault_tolerant
         );
     }

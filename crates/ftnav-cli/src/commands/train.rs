@@ -56,7 +56,13 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     let arch = match args.policy {
         Some(ArchitectureArg::Simple) => Architecture::Simple,
         Some(ArchitectureArg::FaultTolerant) => Architecture::FaultTolerant,
-        None => return Err(input("--policy is required (simple or fault-tolerant)")),
+        None => {
+            return Err(input(format!(
+                "--policy is required ({} or {})",
+                Architecture::Simple.name(),
+                Architecture::FaultTolerant.name()
+            )))
+        }
     };
     let preset = args.preset.preset();
     let sim = load_sim_config_over(args.config.as_deref(), preset.sim_config(arch))?;
