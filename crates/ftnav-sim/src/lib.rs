@@ -14,9 +14,9 @@
 //! | [`robot`] | differential-drive kinematics, motor lag and noise, encoders, compass |
 //! | [`faults`] | sensor and motor faults, and the named working-sensor masks |
 //! | [`coverage`] | coverage grids updated along the robot's path |
-//! | [`env`] | the task environment (`reset` / `step`) and its configuration |
+//! | [`env`](mod@env) | the task environment (`reset` / `step`, the episode loop) |
 //! | [`reward`] | the reward of a policy step (SPEC §5) and its optional shaping terms |
-//! | [`config`] | configuration errors and validation helpers |
+//! | [`config`] | the simulator's configuration (`SimConfig`), TOML loading, errors and range checks |
 //! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |

@@ -18,8 +18,8 @@
 //! simulator.
 
 use crate::collision::first_contact;
-use crate::config::parse_toml_over;
-use crate::config::{check_int, check_range, load_toml, load_toml_over, ConfigError};
+use crate::config::ConfigError;
+pub use crate::config::{EpisodeConfig, SimConfig};
 use crate::coverage::CoverageGrid;
 use crate::faults::FaultSpec;
 use crate::geom::Pose;
@@ -27,16 +27,18 @@ use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
 use crate::reward::{Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
-use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotConfig, RobotState, WheelCommand};
-use crate::sensor::{SensorConfig, SensorRig};
-use crate::world::maze::MazeConfig;
+use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
+use crate::sensor::SensorRig;
 use crate::world::start::{sample_start_pose_with, StartError};
-use crate::world::{arena::MapError, arena::WorldSpec, QueryScratch, World};
+use crate::world::{arena::MapError, QueryScratch, World};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
-use std::path::Path as FsPath;
 use std::sync::Arc;
 use thiserror::Error;
+
+mod episode;
+
+pub use episode::EpisodeSummary;
 
 /// Stream tags of the per-episode random streams (see [`crate::rng`]).
 mod tags {
@@ -46,160 +48,6 @@ mod tags {
     pub const SENSOR: u64 = 4;
     pub const COMPASS: u64 = 5;
     pub const FAULT: u64 = 6;
-}
-
-/// Length of an episode and of its steps.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EpisodeConfig {
-    /// Policy steps per episode. Default 60.
-    pub max_steps: u32,
-    /// Duration of one policy step, seconds. Default 4 (the simple policy's t_mov; the
-    /// Braitenberg vehicle uses 1 s and 240 steps).
-    pub step_seconds: f64,
-    /// Extra clearance of a random start pose beyond the robot radius, metres. Default 0.05.
-    pub start_margin: f64,
-}
-
-impl Default for EpisodeConfig {
-    fn default() -> Self {
-        EpisodeConfig {
-            max_steps: 60,
-            step_seconds: 4.0,
-            start_margin: crate::world::start::DEFAULT_START_MARGIN,
-        }
-    }
-}
-
-impl EpisodeConfig {
-    /// Checks every field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        check_int("max_steps", self.max_steps.into(), 1, 1_000_000)?;
-        check_range("step_seconds", self.step_seconds, 1e-3, 3600.0)?;
-        check_range("start_margin", self.start_margin, 0.0, 10.0)
-    }
-}
-
-/// The whole simulator configuration; `Default` is the paper's setting.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SimConfig {
-    /// Which world episodes run in. Default: a fresh perfect maze per episode.
-    pub world: WorldSpec,
-    /// Maze geometry. Default 7 × 7 cells over 8 m × 4 m.
-    pub maze: MazeConfig,
-    /// The robot.
-    pub robot: RobotConfig,
-    /// The ultrasonic sensors.
-    pub sensors: SensorConfig,
-    /// Episode length.
-    pub episode: EpisodeConfig,
-    /// Reward and coverage grids.
-    pub reward: RewardConfig,
-}
-
-impl SimConfig {
-    /// Checks every field; the error names the field (dotted path) and the allowed range.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        self.maze.validate().map_err(|e| e.within("maze"))?;
-        self.robot.validate().map_err(|e| e.within("robot"))?;
-        self.sensors.validate().map_err(|e| e.within("sensors"))?;
-        self.episode.validate().map_err(|e| e.within("episode"))?;
-        self.reward.validate().map_err(|e| e.within("reward"))
-    }
-
-    /// Checks that episodes can run at all, beyond [`SimConfig::validate`]: the world can be
-    /// built (a map file is read and checked against the world limits), and the robot can
-    /// start in it — a fixed start (the arenas', or a map file's `start`) must not touch a
-    /// wall, and otherwise a random start position with the clearance robot radius +
-    /// `episode.start_margin` must exist (one draw of the start sampler in the world of
-    /// seed 0; maze corridors all have the same width). Errors name the field or the map
-    /// file. Run once before a run starts; [`Env::new`] does not repeat it.
-    pub fn check_runnable(&self) -> Result<(), EnvError> {
-        self.validate()?;
-        let (world, fixed) = self.world.build_with_start(&self.maze, 0)?;
-        let radius = self.robot.radius;
-        let in_file = |message: String| match &self.world {
-            WorldSpec::File { path } => EnvError::Map(MapError::NoStart {
-                path: path.display().to_string(),
-                message,
-            }),
-            _ => EnvError::Config(ConfigError::invalid("episode.start_margin", message)),
-        };
-        match fixed {
-            Some(p) => {
-                let clearance = world.clearance(p.position());
-                if crate::collision::overlaps(
-                    &world,
-                    p.position(),
-                    radius,
-                    &mut QueryScratch::new(),
-                ) {
-                    let message = format!(
-                        "the start ({}, {}) is {clearance:.3} m from a wall; the robot (radius {radius} m) touches it",
-                        p.x, p.y
-                    );
-                    return Err(match &self.world {
-                        WorldSpec::File { .. } => in_file(message),
-                        _ => EnvError::Config(ConfigError::invalid("robot.radius", message)),
-                    });
-                }
-            }
-            None => {
-                let clearance = radius + self.episode.start_margin;
-                let mut rng = SimRng::seed_from_u64(0);
-                if let Err(e) = crate::world::start::sample_start_pose(&world, clearance, &mut rng)
-                {
-                    return Err(in_file(format!(
-                        "the robot cannot start: {e} (clearance = robot.radius {radius} m + episode.start_margin {} m)",
-                        self.episode.start_margin
-                    )));
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Loads a configuration from a TOML file (missing fields take their defaults, unknown
-    /// fields are rejected) and validates it.
-    pub fn from_toml_file(path: &FsPath) -> Result<Self, ConfigError> {
-        let cfg: SimConfig = load_toml(path)?;
-        cfg.validate()
-            .map_err(|e| in_source(e, &path.display().to_string()))?;
-        Ok(cfg)
-    }
-
-    /// Parses TOML text over `base` (see [`SimConfig::from_toml_file_over`]) and validates
-    /// it; `source` names the text in errors.
-    pub fn from_toml_str_over(
-        text: &str,
-        source: &str,
-        base: &SimConfig,
-    ) -> Result<Self, ConfigError> {
-        let cfg = parse_toml_over(text, source, base)?;
-        cfg.validate().map_err(|e| in_source(e, source))?;
-        Ok(cfg)
-    }
-
-    /// Loads a configuration from a TOML file over `base` (fields the file leaves out keep
-    /// `base`'s values; see [`load_toml_over`]) and validates it.
-    pub fn from_toml_file_over(path: &FsPath, base: &SimConfig) -> Result<Self, ConfigError> {
-        let cfg = load_toml_over(path, base)?;
-        cfg.validate()
-            .map_err(|e| in_source(e, &path.display().to_string()))?;
-        Ok(cfg)
-    }
-}
-
-/// A validation error of a file's configuration, with the file's name in front.
-fn in_source(e: ConfigError, source: &str) -> ConfigError {
-    match e {
-        ConfigError::Invalid { .. } => ConfigError::Parse {
-            path: source.to_string(),
-            message: e.to_string(),
-        },
-        other => other,
-    }
 }
 
 /// Errors of the environment.
@@ -508,6 +356,11 @@ impl Env {
     /// The recorded poses of the current episode, if recording.
     pub fn trace(&self) -> Option<&[Pose]> {
         self.trace.as_deref()
+    }
+
+    /// The pose the current episode started from.
+    pub fn start_pose(&self) -> Pose {
+        self.start
     }
 
     /// The robot's true state.
@@ -825,62 +678,5 @@ impl Env {
             collided,
         };
         (observation, info)
-    }
-}
-
-/// The outcome of one finished episode.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeSummary {
-    /// Policy steps completed without collision.
-    pub steps_survived: u32,
-    /// Whether the episode ended in a collision.
-    pub collided: bool,
-    /// Sum of the step rewards.
-    pub episode_return: f64,
-    /// Distance travelled by the centre, metres.
-    pub distance: f64,
-    /// Cells of the reward grid visited.
-    pub coverage_cells: u32,
-    /// Distinct cells of the fine coverage map visited (0 when the map is not recorded).
-    pub map_cells: u32,
-    /// Straight-line distance from the start position to the final one, metres.
-    pub net_displacement: f64,
-    /// Simulated seconds.
-    pub elapsed: f64,
-}
-
-impl Env {
-    /// Runs one episode to its end with a policy given as a closure
-    /// (observation → command), one [`Env::step`] per call.
-    pub fn rollout(
-        &mut self,
-        opts: &ResetOptions,
-        mut policy: impl FnMut(&Observation) -> WheelCommand,
-    ) -> Result<EpisodeSummary, EnvError> {
-        let mut obs = self.reset_with(opts)?;
-        let mut ret = 0.0;
-        loop {
-            let s = self.step(policy(&obs));
-            ret += s.reward;
-            obs = s.observation;
-            if s.done() {
-                return Ok(self.summary(ret));
-            }
-        }
-    }
-
-    /// The summary of the current episode so far, given its accumulated return.
-    pub fn summary(&self, episode_return: f64) -> EpisodeSummary {
-        let collided = self.last.terminated;
-        EpisodeSummary {
-            steps_survived: self.survived,
-            collided,
-            episode_return,
-            distance: self.distance,
-            coverage_cells: self.coverage.visited_cells(),
-            map_cells: self.map_cells(),
-            net_displacement: (self.state.pose.position() - self.start.position()).norm(),
-            elapsed: self.elapsed,
-        }
     }
 }
