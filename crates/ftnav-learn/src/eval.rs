@@ -184,23 +184,22 @@ fn run_episode(
         start: None,
         faults: scenario.spec.clone(),
     };
-    let mut obs = env.reset_with(&opts)?;
-    let start = env.state().pose;
-    w.policy.reset();
-    let mut ret = 0.0;
-    let mut readings_at = vec![pose3(&start)];
-    loop {
-        let s = w.policy.run_step(env, &obs);
-        ret += s.reward;
-        obs = s.observation;
-        if record_trajectory {
-            readings_at.push(pose3(&s.info.pose));
-        }
-        if s.done() {
-            break;
-        }
+    let policy = &mut w.policy;
+    policy.reset();
+    let mut readings_at = Vec::new();
+    let summary = env.run_episode(
+        &opts,
+        |env, obs| policy.run_step(env, obs),
+        |s| {
+            if record_trajectory {
+                readings_at.push(pose3(&s.info.pose));
+            }
+        },
+    )?;
+    let start = env.start_pose();
+    if record_trajectory {
+        readings_at.insert(0, pose3(&start));
     }
-    let summary = env.summary(ret);
     let steps_total = env.config().episode.max_steps;
     let record = EpisodeRecord {
         maze_seed: world.seed,

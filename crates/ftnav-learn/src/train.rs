@@ -970,17 +970,9 @@ pub fn run_episode(
     policy: &mut dyn Policy,
     opts: &ResetOptions,
 ) -> Result<f64, EnvError> {
-    let mut obs = env.reset_with(opts)?;
     policy.reset();
-    let mut ret = 0.0;
-    loop {
-        let s = policy.run_step(env, &obs);
-        ret += s.reward;
-        obs = s.observation;
-        if s.done() {
-            return Ok(ret);
-        }
-    }
+    let summary = env.run_episode(opts, |env, obs| policy.run_step(env, obs), |_| {})?;
+    Ok(summary.episode_return)
 }
 
 #[cfg(test)]
