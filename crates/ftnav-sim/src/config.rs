@@ -9,6 +9,7 @@
 //! allowed range. [`crate::env`] re-exports [`SimConfig`] and [`EpisodeConfig`].
 
 use crate::env::EnvError;
+use crate::files::InputError;
 use crate::reward::RewardConfig;
 use crate::rng::SimRng;
 use crate::robot::RobotConfig;
@@ -32,12 +33,13 @@ pub enum ConfigError {
         message: String,
     },
     /// The configuration file could not be read.
-    #[error("cannot read config file {path}: {message}")]
+    #[error("cannot read config file {path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// The operating system's message.
-        message: String,
+        /// Why it could not be read.
+        #[source]
+        source: InputError,
     },
     /// The configuration file is not valid TOML for this configuration.
     #[error("config file {path}: {message}")]
@@ -112,7 +114,7 @@ fn read_config_text(path: &Path) -> Result<String, ConfigError> {
     crate::files::read_input(path, crate::files::MAX_TEXT_INPUT_BYTES).map_err(|e| {
         ConfigError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source: e,
         }
     })
 }
@@ -355,6 +357,23 @@ mod tests {
         assert!(check_int("n", 0, 1, 5).is_err());
         let nested = check_int("n", 9, 1, 5).unwrap_err().within("episode");
         assert!(nested.to_string().contains("`episode.n`"));
+    }
+
+    #[test]
+    fn an_unreadable_file_keeps_the_system_error_as_its_source() {
+        use crate::files::InputError;
+        use std::error::Error as _;
+        let path = std::env::temp_dir().join("ftnav-no-such-dir/none.toml");
+        let e = load_toml::<SimConfig>(&path).unwrap_err();
+        let shown = format!("cannot read config file {}: ", path.display());
+        assert!(e.to_string().starts_with(&shown), "{e}");
+        match e.source().and_then(|s| s.downcast_ref::<InputError>()) {
+            Some(InputError::Missing(io)) => {
+                assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+                assert_eq!(e.to_string(), format!("{shown}{io}"));
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

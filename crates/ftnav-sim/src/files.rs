@@ -10,43 +10,60 @@ use std::fs::File;
 use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use thiserror::Error;
 
 /// Largest configuration or map file read (bytes): 16 MiB.
 pub const MAX_TEXT_INPUT_BYTES: u64 = 16 << 20;
 
 /// Why an input file could not be read. The message names no file: callers put the path
-/// (and the flag or field it came from) in front.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// (and the flag or field it came from) in front. The operating system's errors are kept
+/// (shared, so that the error stays `Clone`); their text is the message.
+#[derive(Debug, Clone, Error)]
 pub enum InputError {
     /// The path does not exist or cannot be inspected.
-    Missing(String),
+    #[error(transparent)]
+    Missing(Arc<io::Error>),
     /// The path is not a regular file.
+    #[error("is {0}, not a regular file")]
     NotAFile(&'static str),
     /// The file is larger than the limit.
+    #[error("is larger than the limit of {}", size_text(*.limit))]
     TooLarge {
         /// The limit, bytes.
         limit: u64,
     },
     /// Reading failed, or the contents are not UTF-8.
-    Read(String),
+    #[error(transparent)]
+    Read(Arc<io::Error>),
 }
 
-impl std::fmt::Display for InputError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            InputError::Missing(m) | InputError::Read(m) => f.write_str(m),
-            InputError::NotAFile(kind) => write!(f, "is {kind}, not a regular file"),
-            InputError::TooLarge { limit } if *limit >= 1 << 20 => {
-                write!(f, "is larger than the limit of {} MiB", limit >> 20)
-            }
-            InputError::TooLarge { limit } => {
-                write!(f, "is larger than the limit of {limit} bytes")
-            }
+/// A size limit in words: whole MiB from 1 MiB on, else bytes.
+fn size_text(limit: u64) -> String {
+    if limit >= 1 << 20 {
+        format!("{} MiB", limit >> 20)
+    } else {
+        format!("{limit} bytes")
+    }
+}
+
+/// Equal when of the same kind with the same text (operating-system errors are compared by
+/// their kind and message).
+impl PartialEq for InputError {
+    fn eq(&self, other: &Self) -> bool {
+        let same_io =
+            |a: &io::Error, b: &io::Error| a.kind() == b.kind() && a.to_string() == b.to_string();
+        match (self, other) {
+            (InputError::Missing(a), InputError::Missing(b))
+            | (InputError::Read(a), InputError::Read(b)) => same_io(a, b),
+            (InputError::NotAFile(a), InputError::NotAFile(b)) => a == b,
+            (InputError::TooLarge { limit: a }, InputError::TooLarge { limit: b }) => a == b,
+            _ => false,
         }
     }
 }
 
-impl std::error::Error for InputError {}
+impl Eq for InputError {}
 
 /// What kind of file system object `meta` describes, in words.
 fn kind_of(meta: &std::fs::Metadata) -> &'static str {
@@ -73,7 +90,7 @@ fn kind_of(meta: &std::fs::Metadata) -> &'static str {
 
 /// Checks that `path` is a regular file (following symbolic links) without opening it.
 pub fn check_regular_file(path: &Path) -> Result<u64, InputError> {
-    let meta = std::fs::metadata(path).map_err(|e| InputError::Missing(e.to_string()))?;
+    let meta = std::fs::metadata(path).map_err(|e| InputError::Missing(Arc::new(e)))?;
     if meta.is_file() {
         Ok(meta.len())
     } else {
@@ -87,12 +104,12 @@ pub fn read_input(path: &Path, limit: u64) -> Result<String, InputError> {
     if len > limit {
         return Err(InputError::TooLarge { limit });
     }
-    let file = File::open(path).map_err(|e| InputError::Read(e.to_string()))?;
+    let file = File::open(path).map_err(|e| InputError::Read(Arc::new(e)))?;
     let mut text = String::new();
     // The file may grow between the check and the read: read one byte past the limit.
     file.take(limit + 1)
         .read_to_string(&mut text)
-        .map_err(|e| InputError::Read(e.to_string()))?;
+        .map_err(|e| InputError::Read(Arc::new(e)))?;
     if text.len() as u64 > limit {
         return Err(InputError::TooLarge { limit });
     }

@@ -103,12 +103,13 @@ pub struct PolicyFile {
 #[derive(Debug, Error)]
 pub enum PolicyFileError {
     /// The file could not be read.
-    #[error("cannot read policy file {path}: {message}")]
+    #[error("cannot read policy file {path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// The system's message.
-        message: String,
+        /// Why it could not be read.
+        #[source]
+        source: ftnav_sim::files::InputError,
     },
     /// Not JSON of the right shape.
     #[error("policy file {path} is not a valid ftnav policy: {message}")]
@@ -212,7 +213,7 @@ impl PolicyFile {
         let text = ftnav_sim::files::read_input(path, MAX_POLICY_BYTES).map_err(|e| {
             PolicyFileError::Io {
                 path: shown.clone(),
-                message: e.to_string(),
+                source: e,
             }
         })?;
         Self::from_json(&text, &shown)

@@ -22,6 +22,7 @@
 //! ]
 //! ```
 
+use crate::files::InputError;
 use crate::geom::{Pose, Segment, Vec2};
 use crate::world::maze::{Maze, MazeConfig};
 use crate::world::{World, WorldError, MAX_COORDINATE};
@@ -117,12 +118,13 @@ pub struct MapFile {
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MapError {
     /// The file could not be read.
-    #[error("cannot read map file {path}: {message}")]
+    #[error("cannot read map file {path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// The operating system's message.
-        message: String,
+        /// Why it could not be read.
+        #[source]
+        source: InputError,
     },
     /// The file is not a valid map (TOML syntax, unknown key, wrong type or missing `walls`).
     #[error("map file {path}: {message}")]
@@ -181,12 +183,13 @@ pub enum MapError {
         index: usize,
     },
     /// The map exceeds a size limit.
-    #[error("map file {path}: {message}")]
+    #[error("map file {path}: {source}")]
     TooLarge {
         /// The file.
         path: String,
-        /// Which limit, and by how much.
-        message: String,
+        /// Which limit, and by how much ([`WorldError::TooLarge`]).
+        #[source]
+        source: WorldError,
     },
     /// The robot cannot start in the map: its fixed start touches a wall, or no random
     /// start position is clear of the walls.
@@ -217,7 +220,7 @@ pub fn load_map(path: &Path) -> Result<MapFile, MapError> {
     let text = crate::files::read_input(path, crate::files::MAX_TEXT_INPUT_BYTES).map_err(|e| {
         MapError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source: e,
         }
     })?;
     parse_map(&text, &path.display().to_string())
@@ -271,7 +274,7 @@ pub fn parse_map(text: &str, source: &str) -> Result<MapFile, MapError> {
         },
         e @ WorldError::TooLarge { .. } => MapError::TooLarge {
             path: path.clone(),
-            message: e.to_string(),
+            source: e,
         },
     })?;
     Ok(MapFile {
