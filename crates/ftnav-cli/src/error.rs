@@ -28,10 +28,25 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CliError::Input(m) => f.write_str(m),
-            CliError::Failure(e) => write!(f, "{e:#}"),
+            CliError::Failure(e) => f.write_str(&chain_text(e)),
             CliError::Interrupted => f.write_str("interrupted"),
         }
     }
+}
+
+/// The error and its causes joined by `: ` (as `{:#}` does), leaving out a cause whose text
+/// the message before already ends with: the library errors show their cause's text in
+/// their own message and also keep the cause as their `source()`.
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.ends_with(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
 }
 
 impl From<ftnav_report::experiment::ExperimentError> for CliError {
@@ -53,3 +68,20 @@ pub fn input(msg: impl Into<String>) -> CliError {
 
 /// The result type of commands.
 pub type CliResult<T = ()> = Result<T, CliError>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failure_shows_each_cause_once() {
+        let path = std::path::Path::new("/nonexistent/ftnav-map.toml");
+        let e = ftnav_sim::world::arena::load_map(path).unwrap_err();
+        let shown = e.to_string();
+        let failure = CliError::Failure(anyhow::Error::new(e));
+        assert_eq!(failure.to_string(), shown);
+        let io = std::io::Error::other("disk full");
+        let failure = CliError::Failure(anyhow::Error::new(io).context("cannot write x"));
+        assert_eq!(failure.to_string(), "cannot write x: disk full");
+    }
+}
