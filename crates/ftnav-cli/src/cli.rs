@@ -213,6 +213,16 @@ pub enum FaultSamplingArg {
     Stratified,
 }
 
+/// Where every main-phase run's search starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StartArg {
+    /// All weights 0 (the paper).
+    Origin,
+    /// The scanning demonstrator cloned into the fault-tolerant network (fault-tolerant
+    /// policy only; see docs/DECISIONS.md, "Imitation start").
+    Imitation,
+}
+
 /// Which network to train.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ArchitectureArg {
@@ -296,6 +306,11 @@ pub struct TrainArgs {
     /// Fault scenarios of the warm-up generations, comma-separated, uniformly.
     #[arg(long, value_name = "LIST", requires = "warmup")]
     pub warmup_faults: Option<String>,
+    /// Where the search starts: the origin (the paper), or the scanning demonstrator
+    /// cloned into the fault-tolerant network by supervised learning (its default
+    /// settings; the run's seed draws its episodes and initial weights).
+    #[arg(long, value_enum)]
+    pub start: Option<StartArg>,
     /// Further independent main-phase runs; the best by validation is fine-tuned (at
     /// most 1000).
     #[arg(long, value_name = "N", value_parser = u32_in(0, MAX_RESTARTS as u32))]
@@ -324,7 +339,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Continue the run checkpointed in DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "preset", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling", "fault_sampling", "warmup", "warmup_faults", "restarts", "episodes_per_candidate", "population"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "preset", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling", "fault_sampling", "warmup", "warmup_faults", "start", "restarts", "episodes_per_candidate", "population"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]

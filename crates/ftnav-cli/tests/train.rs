@@ -251,3 +251,22 @@ fn an_edited_checkpoint_is_rejected_naming_the_file_and_field() {
     assert!(!dir.join("policy.json").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn the_imitation_start_is_refused_for_the_simple_policy() {
+    let out = tmp("train-imitation-simple");
+    assert_bad_input(
+        &[
+            "train",
+            "--policy",
+            "simple",
+            "--start",
+            "imitation",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        &out,
+        "`start`",
+    );
+}

@@ -2,14 +2,17 @@
 
 use super::eval::parse_faults;
 use super::{load_sim_config_over, prepare_out_dir, thread_pool};
-use crate::cli::{ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, TrainArgs};
+use crate::cli::{
+    ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, StartArg, TrainArgs,
+};
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, write_files_atomic, write_json};
 use crate::progress;
 use ftnav_learn::checkpoint;
 use ftnav_learn::cmaes::Mode;
+use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
-use ftnav_learn::train::{FaultSampling, SearchScaling, Trainer, Warmup};
+use ftnav_learn::train::{FaultSampling, SearchScaling, SearchStart, Trainer, Warmup};
 use ftnav_sim::faults::WeightedScenario;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -112,6 +115,12 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
             generations,
             faults: uniform(args.warmup_faults.as_deref().unwrap_or("none"))?,
         });
+    }
+    if let Some(start) = args.start {
+        cfg.start = match start {
+            StartArg::Origin => SearchStart::Origin,
+            StartArg::Imitation => SearchStart::Imitation(ImitationConfig::default()),
+        };
     }
     if let Some(n) = args.restarts {
         cfg.restarts = n;

@@ -2,6 +2,7 @@
 //! [`TrainError`].
 
 use crate::cmaes::{CmaesError, Mode};
+use crate::imitation::ImitationConfig;
 use crate::policy::file::Architecture;
 use ftnav_sim::env::EnvError;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
@@ -103,8 +104,12 @@ pub struct TrainConfig {
     /// take over. Default: none.
     #[serde(default)]
     pub warmup: Option<Warmup>,
+    /// Beyond the paper: where every main-phase run starts. Paper: the origin (not
+    /// written then, so settings from before this option read and write the same).
+    #[serde(default, skip_serializing_if = "SearchStart::is_origin")]
+    pub start: SearchStart,
     /// Beyond the paper: further independent main-phase runs (new optimiser seed, new
-    /// episodes, from the origin again). Validation keeps the best solution over all runs,
+    /// episodes, from the start point again). Validation keeps the best solution over all runs,
     /// and fine-tuning starts from it. Default 0.
     #[serde(default)]
     pub restarts: u32,
@@ -123,6 +128,26 @@ pub enum FaultSampling {
     /// each generation's episodes, to within one, so the candidates' scores are not
     /// dominated by which scenarios the generation happened to draw.
     Stratified,
+}
+
+/// Where the search starts (see [`TrainConfig::start`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum SearchStart {
+    /// All weights 0 (the paper).
+    #[default]
+    Origin,
+    /// The fault-tolerant network cloned from the scanning demonstrator
+    /// ([`crate::imitation`]), on the scenarios of [`TrainConfig::faults`], from the run's
+    /// seed.
+    Imitation(ImitationConfig),
+}
+
+impl SearchStart {
+    /// Whether this is the origin.
+    pub fn is_origin(&self) -> bool {
+        *self == SearchStart::Origin
+    }
 }
 
 /// The first stage of a curriculum (see [`TrainConfig::warmup`]).
@@ -159,6 +184,7 @@ impl TrainConfig {
             validation_episodes: 400,
             fault_sampling: FaultSampling::Independent,
             warmup: None,
+            start: SearchStart::Origin,
             restarts: 0,
         }
     }
@@ -242,6 +268,33 @@ impl TrainConfig {
             int("warmup.generations", w.generations, 0, MAX_GENERATIONS)?;
             check_weights("warmup.faults", &w.faults)?;
         }
+        if let SearchStart::Imitation(c) = &self.start {
+            if self.architecture != Architecture::FaultTolerant {
+                return Err(invalid(
+                    "start",
+                    "the imitation start clones a demonstrator of the fault-tolerant policy; use it with architecture fault-tolerant",
+                ));
+            }
+            int(
+                "start.episodes_per_scenario",
+                u64::from(c.episodes_per_scenario),
+                1,
+                MAX_IMITATION_EPISODES,
+            )?;
+            int("start.epochs", u64::from(c.epochs), 1, MAX_IMITATION_EPOCHS)?;
+            int(
+                "start.batch_size",
+                c.batch_size as u64,
+                1,
+                MAX_IMITATION_BATCH,
+            )?;
+            if !(c.learning_rate > 0.0 && c.learning_rate <= 1.0) {
+                return Err(invalid(
+                    "start.learning_rate",
+                    format!("must lie in (0, 1], got {}", c.learning_rate),
+                ));
+            }
+        }
         let need = self.memory_estimate();
         if need > MAX_TRAINING_BYTES {
             return Err(invalid(
@@ -281,16 +334,31 @@ impl TrainConfig {
             .saturating_mul(16 + 8 + 48);
         let weights = hall.saturating_mul(n).saturating_mul(2 * 8);
         let history = self.total_generations().saturating_mul(64);
+        // A cloning sample: 39 readings, 6 perception targets and flags; at most 61 per
+        // demonstrator episode.
+        let imitation = match &self.start {
+            SearchStart::Origin => 0,
+            SearchStart::Imitation(c) => u64::from(c.episodes_per_scenario)
+                .saturating_mul(scenarios)
+                .saturating_mul(61 * 400),
+        };
         samples
             .saturating_add(covariance)
             .saturating_add(jobs)
             .saturating_add(weights)
             .saturating_add(history)
+            .saturating_add(imitation)
     }
 }
 
 /// The documented limits of training settings ([`TrainConfig::validate`]).
 pub mod limits {
+    /// Most demonstrator episodes per scenario of an imitation start.
+    pub const MAX_IMITATION_EPISODES: u64 = 1_000_000;
+    /// Most epochs of an imitation start.
+    pub const MAX_IMITATION_EPOCHS: u64 = 100_000;
+    /// Largest mini-batch of an imitation start.
+    pub const MAX_IMITATION_BATCH: u64 = 1_000_000;
     /// Most generations of a phase (main, fine-tuning, warm-up).
     pub const MAX_GENERATIONS: u64 = 10_000_000;
     /// Largest CMA-ES population.

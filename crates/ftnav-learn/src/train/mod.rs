@@ -40,7 +40,9 @@ mod selection;
 mod trainer;
 
 use config::{invalid, restored};
-pub use config::{limits, FaultSampling, SearchScaling, TrainConfig, TrainError, Warmup};
+pub use config::{
+    limits, FaultSampling, SearchScaling, SearchStart, TrainConfig, TrainError, Warmup,
+};
 
 /// Stream tags of training randomness.
 mod tags {
@@ -48,6 +50,7 @@ mod tags {
     pub const MASK: u64 = 12;
     pub const VALIDATION: u64 = 13;
     pub const OPTIMIZER: u64 = 14;
+    pub const IMITATION: u64 = 15;
 }
 
 /// Training phase.
@@ -121,6 +124,10 @@ pub struct Trainer {
     /// Index of the main-phase run under way (0, then 1 … `restarts`).
     #[serde(default)]
     run: u32,
+    /// The start point of every main-phase run when it is not the origin
+    /// ([`TrainConfig::start`]), computed once when the run starts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    start_point: Option<Vec<f64>>,
 }
 
 /// Runs one episode of `policy`; returns its return.

@@ -1,5 +1,6 @@
 //! The checks of a deserialized run against its settings.
 
+use super::SearchStart;
 use super::{invalid, restored, Phase, TrainError, Trainer};
 
 /// Largest step size σ of a restored optimiser (it adapts during a run; a checkpoint with
@@ -32,7 +33,34 @@ impl Trainer {
     fn check_state(&self) -> Result<(), TrainError> {
         self.check_optimiser()?;
         self.check_candidates()?;
+        self.check_start()?;
         self.check_counters()
+    }
+
+    /// The start point against `config.start`: none for the origin, one finite weight per
+    /// parameter for the imitation start.
+    fn check_start(&self) -> Result<(), TrainError> {
+        let n = self.config.architecture.parameter_count();
+        match (&self.config.start, &self.start_point) {
+            (SearchStart::Origin, None) => Ok(()),
+            (SearchStart::Origin, Some(_)) => Err(bad(
+                "start_point",
+                "is present, but `config.start` is the origin".into(),
+            )),
+            (SearchStart::Imitation(_), None) => Err(bad(
+                "start_point",
+                "is missing; `config.start` is the imitation start".into(),
+            )),
+            (SearchStart::Imitation(_), Some(p)) if p.len() != n => Err(bad(
+                "start_point",
+                format!("has {} weights; the policy has {n}", p.len()),
+            )),
+            (SearchStart::Imitation(_), Some(p)) if p.iter().any(|w| !w.is_finite()) => Err(bad(
+                "start_point",
+                "holds a weight that is not finite".into(),
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// The optimiser's state against the settings.

@@ -53,8 +53,7 @@ impl Trainer {
                 seed: derive_seed(self.config.seed, &[tags::OPTIMIZER, 2, u64::from(self.run)]),
                 ..self.es.options().clone()
             };
-            let n = self.es.dim();
-            self.es = Cmaes::new(options, &vec![0.0; n])?;
+            self.es = Cmaes::new(options, &self.start_point())?;
         }
         if next == Phase::FineTune {
             let options = CmaesOptions {

@@ -272,3 +272,61 @@ fn bad_settings_name_the_field() {
         .to_string();
     assert!(e.contains("`frnt`"), "{e}");
 }
+
+fn tiny_imitation() -> TrainConfig {
+    TrainConfig {
+        restarts: 1,
+        start: SearchStart::Imitation(crate::imitation::ImitationConfig {
+            episodes_per_scenario: 2,
+            epochs: 1,
+            ..Default::default()
+        }),
+        ..tiny(Architecture::FaultTolerant)
+    }
+}
+
+#[test]
+fn the_imitation_start_is_where_every_main_run_starts_and_survives_a_checkpoint() {
+    let cfg = tiny_imitation();
+    let t = Trainer::new(cfg.clone(), SimConfig::default()).unwrap();
+    let start = t.start_point();
+    assert!(start.iter().any(|w| *w != 0.0));
+    assert_eq!(t.es.mean(), &start[..]);
+    // The restart begins at the same point.
+    let mut t = t;
+    for _ in 0..cfg.generations {
+        t.step().unwrap();
+    }
+    assert_eq!(t.run, 1);
+    assert_eq!(t.es.mean(), &start[..]);
+    // Through a checkpoint, and checked on the way back.
+    let text = crate::checkpoint::to_json(&t, "test").unwrap();
+    let back = crate::checkpoint::from_json(std::str::from_utf8(&text).unwrap()).unwrap();
+    assert_eq!(back.start_point(), start);
+    let mut value: serde_json::Value = serde_json::from_slice(&text).unwrap();
+    value["trainer"]["start_point"]
+        .as_array_mut()
+        .unwrap()
+        .truncate(10);
+    let e = crate::checkpoint::from_json(&value.to_string()).unwrap_err();
+    assert!(e.to_string().contains("start_point"), "{e}");
+}
+
+#[test]
+fn the_imitation_start_is_for_the_fault_tolerant_policy_only() {
+    let cfg = TrainConfig {
+        start: tiny_imitation().start,
+        ..tiny(Architecture::Simple)
+    };
+    let e = Trainer::new(cfg, SimConfig::default()).unwrap_err();
+    assert!(e.to_string().contains("`start`"), "{e}");
+    let cfg = TrainConfig {
+        start: SearchStart::Imitation(crate::imitation::ImitationConfig {
+            learning_rate: 0.0,
+            ..Default::default()
+        }),
+        ..tiny(Architecture::FaultTolerant)
+    };
+    let e = Trainer::new(cfg, SimConfig::default()).unwrap_err();
+    assert!(e.to_string().contains("start.learning_rate"), "{e}");
+}

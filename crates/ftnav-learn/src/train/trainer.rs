@@ -1,9 +1,15 @@
 //! The trainer's state machine: a run started, stepped a generation at a time, and its
 //! accessors.
 
-use super::{tags, Candidate, GenerationRecord, Phase, TrainConfig, TrainError, Trainer};
+use super::{
+    tags, Candidate, GenerationRecord, Phase, SearchStart, TrainConfig, TrainError, Trainer,
+};
 use crate::cmaes::{Cmaes, CmaesOptions};
+use crate::eval::config_for;
+use crate::imitation::clone_demonstrator;
+use crate::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::rng::derive_seed;
 use std::sync::Arc;
 use std::time::Instant;
@@ -23,7 +29,22 @@ impl Trainer {
             seed: derive_seed(config.seed, &[tags::OPTIMIZER, 0]),
             ..CmaesOptions::new(n)
         };
-        let es = Cmaes::new(options, &vec![0.0; n])?;
+        let start_point = match &config.start {
+            SearchStart::Origin => None,
+            SearchStart::Imitation(imitation) => {
+                let scenarios: Vec<FaultScenario> =
+                    config.faults.iter().map(|w| w.scenario.clone()).collect();
+                let policy = FaultTolerantPolicy::new(vec![0.0; n].into());
+                let cloned = clone_demonstrator(
+                    imitation,
+                    &scenarios,
+                    &config_for(&policy, &sim),
+                    derive_seed(config.seed, &[tags::IMITATION]),
+                )?;
+                Some(cloned.weights)
+            }
+        };
+        let es = Cmaes::new(options, start_point.as_deref().unwrap_or(&vec![0.0; n]))?;
         let mut t = Trainer {
             config,
             sim,
@@ -35,11 +56,20 @@ impl Trainer {
             chosen: None,
             history: Vec::new(),
             run: 0,
+            start_point,
         };
         if t.config.generations == 0 {
             t.finish_phase()?;
         }
         Ok(t)
+    }
+
+    /// The start point of every main-phase run: the origin (zeros) or the imitation
+    /// start's weights.
+    pub fn start_point(&self) -> Vec<f64> {
+        self.start_point
+            .clone()
+            .unwrap_or_else(|| vec![0.0; self.config.architecture.parameter_count()])
     }
 
     /// The settings.

@@ -1,0 +1,403 @@
+//! Imitation warm start (beyond the paper): the fault-tolerant network cloned from a
+//! hand-written demonstrator, as the point CMA-ES starts from.
+//!
+//! Trained from the origin on the seven masks, CMA-ES settles on circling in place: the
+//! safe compromise in every mask, found long before any candidate scans with a side sensor
+//! where it is about to drive (see `docs/DECISIONS.md`). The [`ScanningDemonstrator`]
+//! shows that the fault-tolerant interface can explore in every mask; cloning it puts the
+//! search's start inside that behaviour, and CMA-ES then tunes it on the training reward.
+//!
+//! Cloning is supervised and teacher-forced on the demonstrator's own episodes: for every
+//! step, the fusion network reads the step's three readings; the movement network's 8
+//! outputs are trained with softmax cross-entropy towards the demonstrator's movement, and
+//! the perception network (which plans the *next* step's moves from this state) with the
+//! squared error towards the next step's three perception commands / 50. The first step's
+//! moves, planned from the zero state, are a sample of their own. The gradient runs back
+//! through the state into the fusion network ([`dense`]); Adam updates all 2,590 weights
+//! on shuffled mini-batches.
+//!
+//! Everything is single-threaded and drawn from the run's seed: the same seed gives the
+//! same weights on every machine and for every number of threads.
+
+mod demonstrator;
+pub mod dense;
+
+pub use demonstrator::{DemoStep, ScanningDemonstrator, CLEAR_M};
+
+use crate::eval::config_for;
+use crate::policy::fault_tolerant::{
+    FUSION_LAYERS, MOVEMENT_ACTIONS, MOVEMENT_LAYERS, PERCEPTION_LAYERS, READINGS, READING_VALUES,
+    STATE,
+};
+use crate::policy::mlp::MlpShape;
+use crate::policy::Policy;
+use dense::Dense;
+use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
+use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::rng::derive_seed;
+use ftnav_sim::robot::WheelCommand;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Stream tags of the cloning's randomness.
+mod tags {
+    pub const EPISODE: u64 = 21;
+    pub const INIT: u64 = 22;
+}
+
+/// Settings of the cloning.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImitationConfig {
+    /// Demonstrator episodes per training scenario (fresh mazes). Default 300.
+    pub episodes_per_scenario: u32,
+    /// Passes over the samples. Default 20.
+    pub epochs: u32,
+    /// Samples per Adam update. Default 128.
+    pub batch_size: usize,
+    /// Adam's step size. Default 0.003.
+    pub learning_rate: f64,
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        ImitationConfig {
+            episodes_per_scenario: 300,
+            epochs: 20,
+            batch_size: 128,
+            learning_rate: 3e-3,
+        }
+    }
+}
+
+/// One supervised sample.
+struct Sample {
+    /// The step's fusion inputs; `None` for the zero state of an episode's first step.
+    readings: Option<[f64; READINGS * READING_VALUES]>,
+    /// The movement chosen from this state.
+    movement: Option<usize>,
+    /// The next step's perception commands / 50.
+    perception: Option<[f64; 2 * READINGS]>,
+}
+
+/// Perception targets: commands / 50, slightly past ±1 so that the rounded command of a
+/// full-speed turn saturates at ±50.
+fn perception_targets(commands: &[WheelCommand; READINGS]) -> [f64; 2 * READINGS] {
+    const OVERSHOOT: f64 = 1.02;
+    let mut t = [0.0; 2 * READINGS];
+    for (k, c) in commands.iter().enumerate() {
+        t[2 * k] = f64::from(c.left) / 50.0 * OVERSHOOT;
+        t[2 * k + 1] = f64::from(c.right) / 50.0 * OVERSHOOT;
+    }
+    t
+}
+
+/// The demonstrator's episodes in every scenario, as samples.
+fn demonstrations(
+    config: &ImitationConfig,
+    scenarios: &[FaultScenario],
+    sim: &SimConfig,
+    seed: u64,
+) -> Result<Vec<Sample>, EnvError> {
+    let mut demo = ScanningDemonstrator::default();
+    let mut env = Env::new(config_for(&demo, sim))?;
+    let mut samples = Vec::new();
+    for (s, scenario) in scenarios.iter().enumerate() {
+        for i in 0..u64::from(config.episodes_per_scenario) {
+            let opts = ResetOptions {
+                seed: derive_seed(seed, &[tags::EPISODE, s as u64, i]),
+                maze_seed: None,
+                start: None,
+                faults: scenario.spec.clone(),
+            };
+            demo.reset();
+            env.run_episode(&opts, |env, obs| demo.run_step(env, obs), |_| {})?;
+            if let Some(first) = demo.first_perception() {
+                samples.push(Sample {
+                    readings: None,
+                    movement: None,
+                    perception: Some(perception_targets(&first)),
+                });
+            }
+            let log = demo.log();
+            for (t, step) in log.iter().enumerate() {
+                samples.push(Sample {
+                    readings: Some(step.readings),
+                    movement: Some(step.movement),
+                    perception: log.get(t + 1).map(|n| perception_targets(&n.perception)),
+                });
+            }
+        }
+    }
+    Ok(samples)
+}
+
+/// What a cloning produced.
+#[derive(Clone, Debug)]
+pub struct Cloned {
+    /// The fault-tolerant policy's weights.
+    pub weights: Vec<f64>,
+    /// Supervised samples (demonstrator steps and first steps).
+    pub samples: usize,
+    /// Share of the samples' movements the network picks like the demonstrator, in the
+    /// last epoch (measured before each update).
+    pub movement_agreement: f64,
+}
+
+/// The three networks of the fault-tolerant policy with their places in the weights.
+struct Networks {
+    fusion: Dense,
+    perception: Dense,
+    movement: Dense,
+}
+
+impl Networks {
+    fn new() -> Self {
+        Networks {
+            fusion: Dense::new(&MlpShape::new(&FUSION_LAYERS)),
+            perception: Dense::new(&MlpShape::new(&PERCEPTION_LAYERS)),
+            movement: Dense::new(&MlpShape::new(&MOVEMENT_LAYERS)),
+        }
+    }
+
+    fn splits(&self) -> (usize, usize) {
+        let nf = self.fusion.parameter_count();
+        (nf, nf + self.perception.parameter_count())
+    }
+
+    /// Weights uniform in ±1/√fan-in, biases 0.
+    fn initial(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        let mut p = Vec::new();
+        for layers in [&FUSION_LAYERS, &PERCEPTION_LAYERS, &MOVEMENT_LAYERS] {
+            for w in layers.windows(2) {
+                let s = 1.0 / (w[0] as f64).sqrt();
+                p.extend((0..w[0] * w[1]).map(|_| rng.random_range(-s..s)));
+                p.extend(std::iter::repeat_n(0.0, w[1]));
+            }
+        }
+        p
+    }
+}
+
+/// Scratch buffers of one sample's gradient.
+#[derive(Default)]
+struct Scratch {
+    fusion: Vec<Vec<f64>>,
+    head: Vec<Vec<f64>>,
+    grad_in: Vec<f64>,
+}
+
+/// Adds one sample's gradient to `grad`; returns whether the movement network picks the
+/// demonstrator's movement (`None` for a sample without one).
+fn accumulate(
+    nets: &Networks,
+    p: &[f64],
+    sample: &Sample,
+    grad: &mut [f64],
+    scratch: &mut Scratch,
+) -> Option<bool> {
+    let (a, b) = nets.splits();
+    let state: Vec<f64> = match &sample.readings {
+        Some(x) => nets
+            .fusion
+            .forward(&p[..a], x, &mut scratch.fusion)
+            .iter()
+            .map(|v| v.tanh())
+            .collect(),
+        None => vec![0.0; STATE],
+    };
+    let mut grad_state = [0.0; STATE];
+    if let Some(target) = &sample.perception {
+        let y = nets.perception.forward(&p[a..b], &state, &mut scratch.head);
+        let scale = 2.0 / y.len() as f64;
+        let gy: Vec<f64> = y.iter().zip(target).map(|(y, t)| scale * (y - t)).collect();
+        nets.perception.backward(
+            &p[a..b],
+            &scratch.head,
+            &gy,
+            &mut grad[a..b],
+            &mut scratch.grad_in,
+        );
+        for (g, d) in grad_state.iter_mut().zip(&scratch.grad_in) {
+            *g += d;
+        }
+    }
+    let mut agrees = None;
+    if let Some(target) = sample.movement {
+        let y = nets.movement.forward(&p[b..], &state, &mut scratch.head);
+        let top = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let z: f64 = y.iter().map(|v| (v - top).exp()).sum();
+        let best = (0..y.len()).fold(0, |bi, i| if y[i] > y[bi] { i } else { bi });
+        agrees = Some(best == target);
+        let gy: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v - top).exp() / z - if i == target { 1.0 } else { 0.0 })
+            .collect();
+        nets.movement.backward(
+            &p[b..],
+            &scratch.head,
+            &gy,
+            &mut grad[b..],
+            &mut scratch.grad_in,
+        );
+        for (g, d) in grad_state.iter_mut().zip(&scratch.grad_in) {
+            *g += d;
+        }
+    }
+    if sample.readings.is_some() {
+        // state = tanh(fusion output).
+        let gy: Vec<f64> = grad_state
+            .iter()
+            .zip(&state)
+            .map(|(g, s)| g * (1.0 - s * s))
+            .collect();
+        nets.fusion.backward(
+            &p[..a],
+            &scratch.fusion,
+            &gy,
+            &mut grad[..a],
+            &mut scratch.grad_in,
+        );
+    }
+    agrees
+}
+
+/// Adam's moment estimates.
+struct Adam {
+    m: Vec<f64>,
+    v: Vec<f64>,
+    t: i32,
+    rate: f64,
+}
+
+impl Adam {
+    const BETA1: f64 = 0.9;
+    const BETA2: f64 = 0.999;
+    const EPSILON: f64 = 1e-8;
+
+    fn new(n: usize, rate: f64) -> Self {
+        Adam {
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+            t: 0,
+            rate,
+        }
+    }
+
+    fn update(&mut self, p: &mut [f64], grad: &[f64], scale: f64) {
+        self.t += 1;
+        let c1 = 1.0 - Self::BETA1.powi(self.t);
+        let c2 = 1.0 - Self::BETA2.powi(self.t);
+        for i in 0..p.len() {
+            let g = grad[i] * scale;
+            self.m[i] = Self::BETA1 * self.m[i] + (1.0 - Self::BETA1) * g;
+            self.v[i] = Self::BETA2 * self.v[i] + (1.0 - Self::BETA2) * g * g;
+            p[i] -= self.rate * (self.m[i] / c1) / ((self.v[i] / c2).sqrt() + Self::EPSILON);
+        }
+    }
+}
+
+/// Clones the [`ScanningDemonstrator`] into the fault-tolerant policy's weights: its
+/// episodes in each of `scenarios` (fresh mazes, drawn from `seed`) under `sim`, then
+/// `config.epochs` passes of Adam over the samples (see the module documentation).
+pub fn clone_demonstrator(
+    config: &ImitationConfig,
+    scenarios: &[FaultScenario],
+    sim: &SimConfig,
+    seed: u64,
+) -> Result<Cloned, EnvError> {
+    debug_assert_eq!(MOVEMENT_ACTIONS.len(), MOVEMENT_LAYERS[2]);
+    let samples = demonstrations(config, scenarios, sim, seed)?;
+    let nets = Networks::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[tags::INIT]));
+    let mut p = nets.initial(&mut rng);
+    let mut adam = Adam::new(p.len(), config.learning_rate);
+    let mut order: Vec<usize> = (0..samples.len()).collect();
+    let mut grad = vec![0.0; p.len()];
+    let mut scratch = Scratch::default();
+    let mut movement_agreement = f64::NAN;
+    for _ in 0..config.epochs {
+        for i in (1..order.len()).rev() {
+            order.swap(i, rng.random_range(0..=i));
+        }
+        let (mut agreed, mut counted) = (0usize, 0usize);
+        for batch in order.chunks(config.batch_size.max(1)) {
+            grad.iter_mut().for_each(|g| *g = 0.0);
+            for &k in batch {
+                if let Some(a) = accumulate(&nets, &p, &samples[k], &mut grad, &mut scratch) {
+                    agreed += usize::from(a);
+                    counted += 1;
+                }
+            }
+            adam.update(&mut p, &grad, 1.0 / batch.len() as f64);
+        }
+        movement_agreement = agreed as f64 / counted.max(1) as f64;
+    }
+    Ok(Cloned {
+        weights: p,
+        samples: samples.len(),
+        movement_agreement,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::fault_tolerant::FaultTolerantPolicy;
+
+    fn small() -> ImitationConfig {
+        ImitationConfig {
+            episodes_per_scenario: 30,
+            epochs: 8,
+            ..ImitationConfig::default()
+        }
+    }
+
+    #[test]
+    fn cloning_is_deterministic_and_learns_the_demonstrators_choices() {
+        let scenarios = FaultScenario::paper_masks();
+        let sim = config_for(
+            &FaultTolerantPolicy::new(vec![0.0; FaultTolerantPolicy::parameter_count()].into()),
+            &SimConfig::default(),
+        );
+        let a = clone_demonstrator(&small(), &scenarios, &sim, 3).unwrap();
+        let b = clone_demonstrator(&small(), &scenarios, &sim, 3).unwrap();
+        assert_eq!(a.weights.len(), FaultTolerantPolicy::parameter_count());
+        assert!(a
+            .weights
+            .iter()
+            .zip(&b.weights)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        // The baseline a network that learned nothing reaches: always the most frequent
+        // movement. The clone must remove at least half of that baseline's disagreements.
+        let samples = demonstrations(&small(), &scenarios, &sim, 3).unwrap();
+        assert_eq!(samples.len(), a.samples);
+        let mut counts = [0usize; 8];
+        for m in samples.iter().filter_map(|s| s.movement) {
+            counts[m] += 1;
+        }
+        let total: usize = counts.iter().sum();
+        let majority = *counts.iter().max().unwrap() as f64 / total as f64;
+        let bar = majority + (1.0 - majority) / 2.0;
+        assert!(
+            a.movement_agreement > bar,
+            "agreement {} ≤ {bar} (majority share {majority})",
+            a.movement_agreement
+        );
+        let c = clone_demonstrator(&small(), &scenarios, &sim, 4).unwrap();
+        assert_ne!(a.weights, c.weights);
+    }
+
+    #[test]
+    fn perception_targets_saturate_the_commands() {
+        let t = perception_targets(&[
+            WheelCommand::new(-50, 50),
+            WheelCommand::new(0, 0),
+            WheelCommand::new(50, -50),
+        ]);
+        let wheel = |y: f64| crate::policy::simple::to_wheel(y);
+        assert_eq!(t.map(wheel), [-50, 50, 0, 0, 50, -50]);
+    }
+}
