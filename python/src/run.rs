@@ -325,13 +325,33 @@ pub fn train(
         Trainer::new(cfg, sim).map_err(|e| arg_error("train", e))?
     };
     let pool = thread_pool(threads)?;
+    trainer = run_generations(py, trainer, &pool, &out, checkpoint_every, on_generation)?;
+    trainer = save_checkpoint(&out, trainer)?;
+    let file = PolicyFile::from_trainer(&trainer, env!("CARGO_PKG_VERSION"))
+        .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
+    let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
+    write_atomic(&out.join("policy.json"), text.as_bytes())?;
+    Ok(PyPolicy::from_file(file, None))
+}
+
+/// Steps `trainer` to its end with the GIL released, checkpointing into `out` every
+/// `checkpoint_every` generations and on Ctrl-C (which then raises `KeyboardInterrupt`),
+/// and calls `on_generation` with each generation's record as a dict.
+fn run_generations(
+    py: Python<'_>,
+    mut trainer: Trainer,
+    pool: &rayon::ThreadPool,
+    out: &Path,
+    checkpoint_every: u64,
+    on_generation: Option<Bound<'_, PyAny>>,
+) -> PyResult<Trainer> {
     while !trainer.is_done() {
         let record = py
             .detach(|| pool.install(|| trainer.step()))
             .map_err(runtime)?;
         let interrupted = py.check_signals();
         if interrupted.is_err() || trainer.generation() % checkpoint_every == 0 {
-            trainer = save_checkpoint(&out, trainer)?;
+            trainer = save_checkpoint(out, trainer)?;
         }
         interrupted.map_err(|e| {
             if e.is_instance_of::<PyKeyboardInterrupt>(py) {
@@ -350,10 +370,5 @@ pub fn train(
             cb.call1((record,))?;
         }
     }
-    trainer = save_checkpoint(&out, trainer)?;
-    let file = PolicyFile::from_trainer(&trainer, env!("CARGO_PKG_VERSION"))
-        .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
-    let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
-    write_atomic(&out.join("policy.json"), text.as_bytes())?;
-    Ok(PyPolicy::from_file(file, None))
+    Ok(trainer)
 }

@@ -90,3 +90,32 @@ fn export_bad_input_is_one_line_exit_2_and_writes_nothing() {
     assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_weight_beyond_the_float_range_is_bad_input_not_a_panic() {
+    let dir = tmp("export-huge-weight");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies/simple.json"),
+    )
+    .unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    value["weights"][0] = serde_json::json!(1e308);
+    let policy = dir.join("huge.json");
+    std::fs::write(&policy, value.to_string()).unwrap();
+    let out = dir.join("out");
+    let o = ftnav(&[
+        "export",
+        "--policy",
+        policy.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("weights[0]") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!out.exists() || files_in(&out).is_empty());
+}

@@ -67,10 +67,8 @@ int main(void)
 }
 "#;
 
-/// The test firmware's main file for `calls`.
-pub fn test_firmware(calls: &[FirmwareCall]) -> String {
-    let mut s = String::from(
-        r#"#include <avr/interrupt.h>
+/// The test firmware up to the records' table: the includes and the record type.
+const FIRMWARE_HEAD: &str = r#"#include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/pgmspace.h>
 #include <avr/sleep.h>
@@ -88,25 +86,11 @@ typedef struct {
 } record;
 
 static const record RECORDS[] PROGMEM = {
-"#,
-    );
-    for c in calls {
-        let o = &c.obs;
-        let working = o.working[0] | (o.working[1] << 1) | (o.working[2] << 2);
-        let _ = writeln!(
-            s,
-            "    {{{{{}, {}, {}}}, {{{}, {}}}, {}, {working}, {}}},",
-            lit(o.ranges_m[0]),
-            lit(o.ranges_m[1]),
-            lit(o.ranges_m[2]),
-            lit(o.encoders[0]),
-            lit(o.encoders[1]),
-            lit(o.compass),
-            u8::from(c.reset),
-        );
-    }
-    s.push_str(
-        r#"};
+"#;
+
+/// The test firmware after the records' table: the timer, the serial output and `main`,
+/// which steps the policy over every record and prints its command and cycle count.
+const FIRMWARE_TAIL: &str = r#"};
 
 static volatile uint16_t overflows;
 extern char __heap_start;
@@ -212,8 +196,27 @@ int main(void)
     sleep_cpu();
     return 0;
 }
-"#,
-    );
+"#;
+
+/// The test firmware's main file for `calls`.
+pub fn test_firmware(calls: &[FirmwareCall]) -> String {
+    let mut s = String::from(FIRMWARE_HEAD);
+    for c in calls {
+        let o = &c.obs;
+        let working = o.working[0] | (o.working[1] << 1) | (o.working[2] << 2);
+        let _ = writeln!(
+            s,
+            "    {{{{{}, {}, {}}}, {{{}, {}}}, {}, {working}, {}}},",
+            lit(o.ranges_m[0]),
+            lit(o.ranges_m[1]),
+            lit(o.ranges_m[2]),
+            lit(o.encoders[0]),
+            lit(o.encoders[1]),
+            lit(o.compass),
+            u8::from(c.reset),
+        );
+    }
+    s.push_str(FIRMWARE_TAIL);
     s
 }
 

@@ -23,6 +23,11 @@ use std::fmt;
 use std::path::Path;
 use thiserror::Error;
 
+/// Largest weight magnitude the C export accepts: `float` reaches about 3.4e38, and the
+/// generator folds sums of up to a few dozen weights into constants, which must stay
+/// finite. Trained weights are a few units; larger ones come from an edited file.
+pub const MAX_EXPORTED_WEIGHT: f64 = 1e30;
+
 /// What to generate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
@@ -124,6 +129,19 @@ impl PolicySummary {
                 }),
             }
         };
+        if let Some((i, w)) = file
+            .weights
+            .iter()
+            .enumerate()
+            .find(|(_, w)| w.abs() > MAX_EXPORTED_WEIGHT)
+        {
+            return Err(ExportError::Unsupported {
+                path: path.into(),
+                what: format!(
+                    "weights[{i}] is {w:e}; the C export takes weights within ±{MAX_EXPORTED_WEIGHT:e} (float arithmetic, and the sums folded into constants, must stay finite)"
+                ),
+            });
+        }
         Ok(PolicySummary {
             architecture: file.architecture,
             weights: file.weights.clone(),
@@ -192,6 +210,18 @@ mod tests {
             generation: 3,
             score: 1.5,
             config,
+        }
+    }
+
+    #[test]
+    fn weights_beyond_the_float_range_are_refused_by_index() {
+        for arch in [Architecture::Simple, Architecture::FaultTolerant] {
+            let mut f = policy(arch, serde_json::json!({}));
+            f.weights[5] = 1e308;
+            let e = export(&f, "p.json", Target::C).unwrap_err();
+            assert!(e.to_string().contains("weights[5]"), "{e}");
+            f.weights[5] = -MAX_EXPORTED_WEIGHT;
+            assert!(export(&f, "p.json", Target::C).is_ok());
         }
     }
 

@@ -12,7 +12,7 @@ use ftnav_learn::imitation::{clone_demonstrator, ImitationConfig, ScanningDemons
 use ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_learn::policy::Policy;
 use ftnav_sim::env::SimConfig;
-use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -52,7 +52,7 @@ fn main() {
     let started = Instant::now();
     let cloned = clone_demonstrator(
         &ImitationConfig::default(),
-        &FaultScenario::paper_masks(),
+        &WeightedScenario::uniform(FaultScenario::paper_masks()),
         &config_for(&zero, &sim),
         seed,
     )

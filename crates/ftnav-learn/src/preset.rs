@@ -12,8 +12,9 @@
 //!   the networks and their inputs, the fault model and the evaluation protocol are those
 //!   of the paper.
 
+use crate::imitation::ImitationConfig;
 use crate::policy::file::Architecture;
-use crate::train::{FaultSampling, TrainConfig, Warmup};
+use crate::train::{FaultSampling, SearchStart, TrainConfig};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use serde::{Deserialize, Serialize};
@@ -71,14 +72,29 @@ impl Preset {
                 episodes_per_candidate: 16,
                 ..paper
             },
-            // A curriculum: 1000 generations without faults, then 1000 on the seven masks,
-            // each mask in its share of every generation.
+            // The search starts from the scanning demonstrator cloned into the network and
+            // CMA-ES tunes it with the fine-tuning step size on the seven masks, each in its
+            // share of every generation; the two masks with only one side sensor weighted 3
+            // (their episodes earn less, so tuning on the mean return would trade them away).
             (Preset::Ftnav, Architecture::FaultTolerant) => TrainConfig {
-                generations: 2000,
-                warmup: Some(Warmup {
-                    generations: 1000,
-                    faults: WeightedScenario::uniform([FaultScenario::healthy()]),
-                }),
+                generations: 0,
+                fine_tune_generations: 300,
+                start: SearchStart::Imitation(ImitationConfig::default()),
+                faults: FaultScenario::paper_masks()
+                    .into_iter()
+                    .map(|scenario| {
+                        let dead = scenario
+                            .spec
+                            .working_at_onset()
+                            .iter()
+                            .filter(|w| !**w)
+                            .count();
+                        WeightedScenario {
+                            weight: if dead == 2 { 3.0 } else { 1.0 },
+                            scenario,
+                        }
+                    })
+                    .collect(),
                 fault_sampling: FaultSampling::Stratified,
                 ..paper
             },
@@ -110,11 +126,15 @@ impl Preset {
                  SPEC's reward a collision costs only the rewards it forfeits and driving fast \
                  is paid only through earlier coverage, so training settles on a slow, risky \
                  style), and four independent runs of 16 episodes per candidate, the best by \
-                 validation fine-tuned. Fault-tolerant policy: SPEC's reward, but a \
-                 curriculum — 1000 generations without faults, then 1000 on the seven masks, \
-                 every mask in its share of each generation — because trained on the masks \
-                 from the first generation it settles on circling in place, which is safe \
-                 in every mask."
+                 validation fine-tuned. Fault-tolerant policy: SPEC's reward, but the search \
+                 starts from a hand-written scanning demonstrator (it turns so that a side \
+                 sensor looks where it is about to drive) cloned into the network by \
+                 supervised learning, and CMA-ES tunes it for 300 generations with the \
+                 fine-tuning step size on the seven masks (the two with only one side sensor \
+                 weighted 3, every mask in its share of each generation) — because trained \
+                 from the origin it settles on circling in place, which is safe in every \
+                 mask, and never finds how to look before it drives with the front sensor \
+                 dead."
             }
         }
     }

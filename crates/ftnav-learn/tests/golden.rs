@@ -58,5 +58,6 @@ fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() 
 
 /// `policies/simple.json`, no faults: 19 of 20 survive, 1194 steps, 167.0 m in all.
 const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (19, 1194, 0x4064df00e646be9b);
-/// `policies/fault-tolerant.json`, front sensor dead: 12 of 20 survive, 762 steps, 97.7 m.
-const GOLDEN_FT_FRONT: (usize, u64, u64) = (12, 762, 0x40586efe8fff6865);
+/// `policies/fault-tolerant.json` (the imitation start, tuned), front sensor dead: 16 of
+/// 20 survive, 1072 steps, 89.9 m.
+const GOLDEN_FT_FRONT: (usize, u64, u64) = (16, 1072, 0x405678fe2edddada);

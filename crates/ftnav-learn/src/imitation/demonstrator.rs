@@ -14,9 +14,10 @@
 //! - **Front dead, both sides working** (`front`): the same, judged by the side sensors.
 //! - **Front and one side dead**: only one side can scan, and every scan turns the robot
 //!   the same way (at least 42°: the sensor must look 90° to the side of the heading the
-//!   step ends with). After a step that drove forward the next step turns back in place
-//!   (one perception move the other way, then the small turn (2, −2) or (−2, 2)), so the
-//!   robot does not circle.
+//!   step ends with). After a step that drove forward the next step drives on for two
+//!   perception moves at full speed along the heading the scan found clear (which then
+//!   needs 0.45 m instead of 0.3 m), turns back with its third (about 48°) and makes the
+//!   small turn (2, −2) or (−2, 2), so the robot does not circle.
 //!
 //! It is the start point of [`super::clone_demonstrator`], not a shipped policy.
 
@@ -37,6 +38,18 @@ const SCAN_TURN: i32 = 50;
 /// Range, metres, above which a looked-at direction counts as clear (the forward move
 /// covers 0.115 m).
 pub const CLEAR_M: f64 = 0.3;
+/// Range, metres, above which the one side left with the front dead counts as clear: the
+/// next step drives on for two more seconds before it turns back.
+pub const CLEAR_ONE_SIDED_M: f64 = 0.45;
+
+fn clear_m(working: [bool; 3]) -> f64 {
+    if !working[FRONT] && working[RIGHT] != working[LEFT] {
+        CLEAR_ONE_SIDED_M
+    } else {
+        CLEAR_M
+    }
+}
+
 /// Indices into [`MOVEMENT_ACTIONS`].
 const FORWARD: usize = 2; // (30, 30)
 const SMALL_RIGHT: usize = 3; // (2, −2)
@@ -84,7 +97,6 @@ impl ScanningDemonstrator {
     fn plan(&self, working: [bool; 3]) -> ([WheelCommand; READINGS], usize, usize, bool) {
         let left = WheelCommand::new(-SCAN_TURN, SCAN_TURN);
         let right = WheelCommand::new(SCAN_TURN, -SCAN_TURN);
-        let stop = WheelCommand::new(0, 0);
         let one_sided = !working[FRONT] && working[RIGHT] != working[LEFT];
         let scan_left = if one_sided {
             working[LEFT]
@@ -92,10 +104,13 @@ impl ScanningDemonstrator {
             self.scan_left
         };
         if one_sided && self.turn_back_next {
+            // Two more seconds along the heading the last scan found clear, then the
+            // turn back.
+            let ahead = WheelCommand::new(SCAN_TURN, SCAN_TURN);
             return if scan_left {
-                ([right, stop, stop], LEFT, SMALL_LEFT, true)
+                ([ahead, ahead, right], LEFT, SMALL_LEFT, true)
             } else {
-                ([left, stop, stop], RIGHT, SMALL_RIGHT, true)
+                ([ahead, ahead, left], RIGHT, SMALL_RIGHT, true)
             };
         }
         if scan_left {
@@ -148,7 +163,7 @@ impl Policy for ScanningDemonstrator {
             && if working[FRONT] {
                 readings[READINGS - 1].ranges[FRONT] * max_range > CLEAR_M
             } else {
-                working[sensor] && readings[0].ranges[sensor] * max_range > CLEAR_M
+                working[sensor] && readings[0].ranges[sensor] * max_range > clear_m(working)
             };
         let one_sided = !working[FRONT] && working[RIGHT] != working[LEFT];
         self.turn_back_next = one_sided && clear;
@@ -201,9 +216,13 @@ mod tests {
         d.turn_back_next = true;
         let (moves, _, movement, turn_back) = d.plan([true, false, false]);
         assert!(turn_back);
-        // The scan turned right on balance; the turn back is to the left.
-        assert_eq!(moves[0], WheelCommand::new(-SCAN_TURN, SCAN_TURN));
-        assert_eq!(moves[1], WheelCommand::new(0, 0));
+        // On along the cleared heading, then back: the scan turned right on balance, so
+        // the turn back is to the left.
+        assert_eq!(moves[0], WheelCommand::new(SCAN_TURN, SCAN_TURN));
+        assert_eq!(moves[1], WheelCommand::new(SCAN_TURN, SCAN_TURN));
+        assert_eq!(moves[2], WheelCommand::new(-SCAN_TURN, SCAN_TURN));
         assert_eq!(MOVEMENT_ACTIONS[movement], (2, -2));
+        assert_eq!(clear_m([true, false, false]), CLEAR_ONE_SIDED_M);
+        assert_eq!(clear_m([true, false, true]), CLEAR_M);
     }
 }

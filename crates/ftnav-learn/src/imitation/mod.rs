@@ -33,7 +33,7 @@ use crate::policy::mlp::MlpShape;
 use crate::policy::Policy;
 use dense::Dense;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
-use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::faults::WeightedScenario;
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::robot::WheelCommand;
 use rand::{Rng, SeedableRng};
@@ -50,7 +50,8 @@ mod tags {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImitationConfig {
-    /// Demonstrator episodes per training scenario (fresh mazes). Default 300.
+    /// Demonstrator episodes per training scenario of weight 1 (fresh mazes); a scenario
+    /// of weight w gets w times as many, rounded. Default 300.
     pub episodes_per_scenario: u32,
     /// Passes over the samples. Default 20.
     pub epochs: u32,
@@ -93,18 +94,24 @@ fn perception_targets(commands: &[WheelCommand; READINGS]) -> [f64; 2 * READINGS
     t
 }
 
+/// Demonstrator episodes of a scenario of weight `weight`.
+fn episodes_for(config: &ImitationConfig, weight: f64) -> u64 {
+    (f64::from(config.episodes_per_scenario) * weight).round() as u64
+}
+
 /// The demonstrator's episodes in every scenario, as samples.
 fn demonstrations(
     config: &ImitationConfig,
-    scenarios: &[FaultScenario],
+    scenarios: &[WeightedScenario],
     sim: &SimConfig,
     seed: u64,
 ) -> Result<Vec<Sample>, EnvError> {
     let mut demo = ScanningDemonstrator::default();
     let mut env = Env::new(config_for(&demo, sim))?;
     let mut samples = Vec::new();
-    for (s, scenario) in scenarios.iter().enumerate() {
-        for i in 0..u64::from(config.episodes_per_scenario) {
+    for (s, weighted) in scenarios.iter().enumerate() {
+        let scenario = &weighted.scenario;
+        for i in 0..episodes_for(config, weighted.weight) {
             let opts = ResetOptions {
                 seed: derive_seed(seed, &[tags::EPISODE, s as u64, i]),
                 maze_seed: None,
@@ -300,11 +307,12 @@ impl Adam {
 }
 
 /// Clones the [`ScanningDemonstrator`] into the fault-tolerant policy's weights: its
-/// episodes in each of `scenarios` (fresh mazes, drawn from `seed`) under `sim`, then
+/// episodes in each of `scenarios` (fresh mazes, drawn from `seed`; as many per scenario
+/// as its weight asks, see [`ImitationConfig::episodes_per_scenario`]) under `sim`, then
 /// `config.epochs` passes of Adam over the samples (see the module documentation).
 pub fn clone_demonstrator(
     config: &ImitationConfig,
-    scenarios: &[FaultScenario],
+    scenarios: &[WeightedScenario],
     sim: &SimConfig,
     seed: u64,
 ) -> Result<Cloned, EnvError> {
@@ -346,6 +354,7 @@ pub fn clone_demonstrator(
 mod tests {
     use super::*;
     use crate::policy::fault_tolerant::FaultTolerantPolicy;
+    use ftnav_sim::faults::FaultScenario;
 
     fn small() -> ImitationConfig {
         ImitationConfig {
@@ -357,7 +366,7 @@ mod tests {
 
     #[test]
     fn cloning_is_deterministic_and_learns_the_demonstrators_choices() {
-        let scenarios = FaultScenario::paper_masks();
+        let scenarios = WeightedScenario::uniform(FaultScenario::paper_masks());
         let sim = config_for(
             &FaultTolerantPolicy::new(vec![0.0; FaultTolerantPolicy::parameter_count()].into()),
             &SimConfig::default(),

@@ -9,7 +9,6 @@ use crate::eval::config_for;
 use crate::imitation::clone_demonstrator;
 use crate::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_sim::env::SimConfig;
-use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::rng::derive_seed;
 use std::sync::Arc;
 use std::time::Instant;
@@ -32,12 +31,10 @@ impl Trainer {
         let start_point = match &config.start {
             SearchStart::Origin => None,
             SearchStart::Imitation(imitation) => {
-                let scenarios: Vec<FaultScenario> =
-                    config.faults.iter().map(|w| w.scenario.clone()).collect();
                 let policy = FaultTolerantPolicy::new(vec![0.0; n].into());
                 let cloned = clone_demonstrator(
                     imitation,
-                    &scenarios,
+                    &config.faults,
                     &config_for(&policy, &sim),
                     derive_seed(config.seed, &[tags::IMITATION]),
                 )?;

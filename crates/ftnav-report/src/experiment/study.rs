@@ -3,16 +3,22 @@
 
 use super::PolicyKey;
 use crate::report::Settings;
+use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::BuiltIn;
 use ftnav_learn::preset::Preset;
-use ftnav_learn::train::{TrainConfig, Warmup};
+use ftnav_learn::train::{SearchStart, TrainConfig, Warmup};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, Mask};
 use ftnav_sim::world::arena::WorldSpec;
 
 /// Seed of the test maze (the maze every policy is compared in).
 pub const TEST_MAZE_SEED: u64 = 2019;
+
+/// Demonstrator episodes per scenario and epochs of an imitation start in a quick run.
+pub const QUICK_IMITATION_EPISODES: u32 = 20;
+/// See [`QUICK_IMITATION_EPISODES`].
+pub const QUICK_IMITATION_EPOCHS: u32 = 4;
 
 /// The fault types of the robustness study (beyond the paper), on the front sensor, and a
 /// weak left motor.
@@ -144,8 +150,23 @@ impl Study {
             };
         }
         let scale = |g: u64| g * s.generations / full.generations.max(1);
+        // A preset without a main phase (it starts from the imitation start) keeps none.
+        let generations = if full.generations == 0 {
+            0
+        } else {
+            s.generations
+        };
+        let start = match &full.start {
+            SearchStart::Imitation(c) => SearchStart::Imitation(ImitationConfig {
+                episodes_per_scenario: QUICK_IMITATION_EPISODES,
+                epochs: QUICK_IMITATION_EPOCHS,
+                ..c.clone()
+            }),
+            origin => origin.clone(),
+        };
         TrainConfig {
-            generations: s.generations,
+            generations,
+            start,
             fine_tune_generations: s.fine_tune_generations,
             seed: s.seed,
             hall_of_fame: 16,
@@ -301,7 +322,15 @@ mod tests {
         let full = Study::new(false, 5, &[]);
         for (p, a) in quick.learned() {
             let q = quick.train_config(p, a);
-            assert_eq!((q.generations, q.seed, q.restarts), (30, 5, 0));
+            let main_phase = if p.train_config(a).generations == 0 {
+                0
+            } else {
+                30
+            };
+            assert_eq!((q.generations, q.seed, q.restarts), (main_phase, 5, 0));
+            if let SearchStart::Imitation(c) = &q.start {
+                assert_eq!(c.episodes_per_scenario, QUICK_IMITATION_EPISODES);
+            }
             let f = full.train_config(p, a);
             assert_eq!(f.generations, p.train_config(a).generations);
             assert_eq!(f.seed, 5);
