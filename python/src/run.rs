@@ -14,12 +14,11 @@ use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
 use ftnav_learn::train::Trainer;
-use ftnav_report::results::{summarize_scenario, ResultEntry};
+use ftnav_report::results::{EvalConfigRecord, EvalResultsFile, EvalSeeds, Timing};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -42,38 +41,6 @@ fn thread_pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
 fn write_atomic(path: &Path, bytes: &[u8]) -> PyResult<()> {
     ftnav_sim::files::write_atomic(path, bytes)
         .map_err(|e| runtime(format!("cannot write {}: {e}", path.display())))
-}
-
-#[derive(Serialize)]
-struct Seeds {
-    seed: u64,
-    maze_seed: u64,
-    held_out_maze_seeds: Vec<u64>,
-}
-
-#[derive(Serialize)]
-struct ConfigRecord<'a> {
-    sim: &'a SimConfig,
-    protocol: &'a EvalProtocol,
-    policies: Vec<&'a str>,
-    faults: Vec<&'a FaultScenario>,
-}
-
-#[derive(Serialize)]
-struct Timing {
-    seconds: f64,
-    threads: usize,
-}
-
-#[derive(Serialize)]
-struct ResultsFile<'a> {
-    ftnav_version: &'static str,
-    command_line: Vec<String>,
-    seeds: &'a Seeds,
-    config: ConfigRecord<'a>,
-    results: Vec<ResultEntry>,
-    held_out_results: Vec<ResultEntry>,
-    timing: Timing,
 }
 
 /// Runs the evaluation protocol of `ftnav eval` and returns `results.json`'s text.
@@ -165,28 +132,26 @@ pub fn evaluate_json(
             })
         })
         .map_err(runtime)?;
-    let seeds = Seeds {
+    let seeds = EvalSeeds {
         seed,
         maze_seed,
         held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
     };
-    let file = ResultsFile {
-        ftnav_version: env!("CARGO_PKG_VERSION"),
+    let file = EvalResultsFile::new(
         command_line,
-        seeds: &seeds,
-        config: ConfigRecord {
+        &seeds,
+        EvalConfigRecord {
             sim: &sim,
             protocol: &protocol,
             policies: policies.iter().map(|p| p.name()).collect(),
             faults: scenarios.iter().collect(),
         },
-        results: test.iter().map(summarize_scenario).collect(),
-        held_out_results: held.iter().map(summarize_scenario).collect(),
-        timing: Timing {
+        (&test, &held),
+        Timing {
             seconds: started.elapsed().as_secs_f64(),
             threads: pool.current_num_threads(),
         },
-    };
+    );
     serde_json::to_string(&file).map_err(runtime)
 }
 

@@ -1,8 +1,88 @@
-//! The per-(policy, fault) summary written to `results.json`, and `episodes.csv`.
+//! The per-(policy, fault) summary written to `results.json`, the whole `results.json` of
+//! an evaluation ([`EvalResultsFile`], written by `ftnav eval` and by Python's
+//! `ftnav.evaluate`), and `episodes.csv`.
 
 use crate::stats::{histogram, mean, median, summarize, wilson_interval};
-use ftnav_learn::eval::{EpisodeRecord, ScenarioResult};
+use ftnav_learn::eval::{EpisodeRecord, EvalProtocol, ScenarioResult};
+use ftnav_sim::env::SimConfig;
+use ftnav_sim::faults::FaultScenario;
 use serde::{Deserialize, Serialize};
+
+/// Seeds of an evaluation.
+#[derive(Debug, Serialize)]
+pub struct EvalSeeds {
+    /// Master seed of start poses and noise.
+    pub seed: u64,
+    /// Seed of the fixed test maze.
+    pub maze_seed: u64,
+    /// Seeds of the held-out mazes.
+    pub held_out_maze_seeds: Vec<u64>,
+}
+
+/// What an evaluation ran: the simulator, the protocol, the policies and the scenarios.
+#[derive(Debug, Serialize)]
+pub struct EvalConfigRecord<'a> {
+    /// The simulator configuration.
+    pub sim: &'a SimConfig,
+    /// The protocol.
+    pub protocol: &'a EvalProtocol,
+    /// The policies' names.
+    pub policies: Vec<&'a str>,
+    /// The fault scenarios.
+    pub faults: Vec<&'a FaultScenario>,
+}
+
+/// Wall-clock time of an evaluation.
+#[derive(Debug, Serialize)]
+pub struct Timing {
+    /// Seconds.
+    pub seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// `results.json` of an evaluation.
+#[derive(Debug, Serialize)]
+pub struct EvalResultsFile<'a> {
+    ftnav_version: &'static str,
+    command_line: Vec<String>,
+    seeds: &'a EvalSeeds,
+    config: EvalConfigRecord<'a>,
+    results: Vec<ResultEntry>,
+    held_out_results: Vec<ResultEntry>,
+    timing: Timing,
+}
+
+impl<'a> EvalResultsFile<'a> {
+    /// The test maze's entries.
+    pub fn results(&self) -> &[ResultEntry] {
+        &self.results
+    }
+
+    /// The held-out mazes' entries.
+    pub fn held_out_results(&self) -> &[ResultEntry] {
+        &self.held_out_results
+    }
+
+    /// The file of an evaluation with results `test` (the test maze) and `held_out`.
+    pub fn new(
+        command_line: Vec<String>,
+        seeds: &'a EvalSeeds,
+        config: EvalConfigRecord<'a>,
+        (test, held_out): (&[ScenarioResult], &[ScenarioResult]),
+        timing: Timing,
+    ) -> Self {
+        EvalResultsFile {
+            ftnav_version: env!("CARGO_PKG_VERSION"),
+            command_line,
+            seeds,
+            config,
+            results: test.iter().map(summarize_scenario).collect(),
+            held_out_results: held_out.iter().map(summarize_scenario).collect(),
+            timing,
+        }
+    }
+}
 
 /// Number of bins of the steps-survived histogram (10 steps each for 60-step episodes).
 pub const HISTOGRAM_BINS: usize = 6;

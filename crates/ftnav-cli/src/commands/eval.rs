@@ -9,7 +9,9 @@ use crate::progress;
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
 use ftnav_report::replay::{self, ReplayData};
-use ftnav_report::results::{episodes_csv, summarize_scenario, ResultEntry};
+use ftnav_report::results::{
+    episodes_csv, EvalConfigRecord, EvalResultsFile, EvalSeeds, ResultEntry, Timing,
+};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::Serialize;
@@ -24,42 +26,6 @@ pub fn parse_faults(list: &str) -> CliResult<Vec<FaultScenario>> {
     list.split(',')
         .map(|name| FaultScenario::parse(name).map_err(|e| input(format!("--faults: {e}"))))
         .collect()
-}
-
-/// Seeds of an evaluation.
-#[derive(Debug, Serialize)]
-pub struct EvalSeeds {
-    /// Master seed of start poses and noise.
-    pub seed: u64,
-    /// Seed of the fixed test maze.
-    pub maze_seed: u64,
-    /// Seeds of the held-out mazes.
-    pub held_out_maze_seeds: Vec<u64>,
-}
-
-#[derive(Serialize)]
-struct EvalConfigRecord<'a> {
-    sim: &'a SimConfig,
-    protocol: &'a EvalProtocol,
-    policies: Vec<&'a str>,
-    faults: Vec<&'a FaultScenario>,
-}
-
-#[derive(Serialize)]
-struct ResultsFile<'a> {
-    ftnav_version: &'static str,
-    command_line: Vec<String>,
-    seeds: &'a EvalSeeds,
-    config: EvalConfigRecord<'a>,
-    results: Vec<ResultEntry>,
-    held_out_results: Vec<ResultEntry>,
-    timing: Timing,
-}
-
-#[derive(Serialize)]
-struct Timing {
-    seconds: f64,
-    threads: usize,
 }
 
 #[derive(Serialize)]
@@ -202,23 +168,21 @@ pub fn run(args: &EvalArgs) -> CliResult {
         maze_seed: args.maze_seed,
         held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
     };
-    let file = ResultsFile {
-        ftnav_version: env!("CARGO_PKG_VERSION"),
-        command_line: std::env::args().collect(),
-        seeds: &seeds,
-        config: EvalConfigRecord {
+    let file = EvalResultsFile::new(
+        std::env::args().collect(),
+        &seeds,
+        EvalConfigRecord {
             sim: &sim,
             protocol: &protocol,
             policies: policies.iter().map(|p| p.name()).collect(),
             faults: scenarios.iter().collect(),
         },
-        results: test.iter().map(summarize_scenario).collect(),
-        held_out_results: held.iter().map(summarize_scenario).collect(),
-        timing: Timing {
+        (&test, &held),
+        Timing {
             seconds,
             threads: pool.current_num_threads(),
         },
-    };
+    );
     let csv = episodes_csv(test.iter().chain(&held));
     let trajectories: Vec<TrajectoryGroup> = test
         .iter()
@@ -243,9 +207,9 @@ pub fn run(args: &EvalArgs) -> CliResult {
         ],
     )?;
     if !args.quiet {
-        print_table(&file.results, "test maze");
-        if !file.held_out_results.is_empty() {
-            print_table(&file.held_out_results, "held-out mazes");
+        print_table(file.results(), "test maze");
+        if !file.held_out_results().is_empty() {
+            print_table(file.held_out_results(), "held-out mazes");
         }
         eprintln!("wrote {}", args.out.join("results.json").display());
     }
