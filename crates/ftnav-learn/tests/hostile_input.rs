@@ -133,14 +133,23 @@ fn damage(text: String, cut: Option<usize>, repeat: Option<&str>) -> String {
     text
 }
 
+/// `default` cases (or `PROPTEST_CASES`), drawn from a fixed seed so that every run of
+/// the suite tests the same cases (`PROPTEST_RNG_SEED` picks another seed).
 fn cases(default: u32) -> ProptestConfig {
+    let base = ProptestConfig::default();
+    let rng_seed = if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+        base.rng_seed
+    } else {
+        proptest::test_runner::RngSeed::Fixed(2019)
+    };
     ProptestConfig {
         cases: std::env::var("PROPTEST_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(default),
         failure_persistence: None,
-        ..ProptestConfig::default()
+        rng_seed,
+        ..base
     }
 }
 
@@ -259,11 +268,13 @@ proptest! {
     ) {
         let mut doc = policy_json();
         e.iter().for_each(|e| apply(&mut doc, e));
+        // A key appended is a repeated one only if the edits left it in place.
+        let repeated = repeat.filter(|k| doc.get(*k).is_some());
         let text = damage(doc.to_string(), cut, repeat);
         match PolicyFile::from_json(&text, "p.json") {
             Err(err) => prop_assert!(err.to_string().contains("p.json"), "{err}"),
             Ok(file) => {
-                prop_assert!(repeat.is_none(), "a repeated key was accepted");
+                prop_assert!(repeated.is_none(), "a repeated key was accepted");
                 prop_assert_eq!(file.weights.len(), file.architecture.parameter_count());
                 prop_assert!(file.weights.iter().all(|w| w.is_finite()));
                 let mut policy = file.policy();

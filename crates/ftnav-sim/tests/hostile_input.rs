@@ -179,14 +179,23 @@ fn scratch_file(name: &str, text: &str) -> PathBuf {
     path
 }
 
+/// `default` cases (or `PROPTEST_CASES`), drawn from a fixed seed so that every run of
+/// the suite tests the same cases (`PROPTEST_RNG_SEED` picks another seed).
 fn cases(default: u32) -> ProptestConfig {
+    let base = ProptestConfig::default();
+    let rng_seed = if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+        base.rng_seed
+    } else {
+        proptest::test_runner::RngSeed::Fixed(2019)
+    };
     ProptestConfig {
         cases: std::env::var("PROPTEST_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(default),
         failure_persistence: None,
-        ..ProptestConfig::default()
+        rng_seed,
+        ..base
     }
 }
 
