@@ -9,7 +9,7 @@
 use crate::common::{arg_error, sim_config};
 use crate::policy::{resolve, PyPolicy};
 use ftnav_learn::checkpoint;
-use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
+use ftnav_learn::eval::{evaluate_all, EvalProtocol, EvalWorld};
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
@@ -115,28 +115,19 @@ pub fn evaluate_json(
     let (test, held) = py
         .detach(|| {
             pool.install(|| {
-                let mut test = Vec::new();
-                let mut held = Vec::new();
-                for policy in &policies {
-                    for scenario in &scenarios {
-                        let run = |ws: &[EvalWorld]| {
-                            evaluate(policy.as_ref(), scenario, &sim, &protocol, ws, &|| {})
-                        };
-                        test.push(run(&worlds[..1])?);
-                        if worlds.len() > 1 {
-                            held.push(run(&worlds[1..])?);
-                        }
-                    }
-                }
-                Ok::<_, ftnav_learn::eval::EvalError>((test, held))
+                evaluate_all(
+                    &policies,
+                    &scenarios,
+                    &sim,
+                    &protocol,
+                    &worlds,
+                    &mut |_, _| {},
+                    &|| {},
+                )
             })
         })
         .map_err(runtime)?;
-    let seeds = EvalSeeds {
-        seed,
-        maze_seed,
-        held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
-    };
+    let seeds = EvalSeeds::new(seed, &worlds);
     let file = EvalResultsFile::new(
         command_line,
         &seeds,

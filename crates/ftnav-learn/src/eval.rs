@@ -307,3 +307,32 @@ pub fn evaluate(
         move_logs,
     })
 }
+
+/// Runs the whole protocol: every (policy, scenario) pair, in that order, in the test maze
+/// `worlds[0]` and, as a separate result, in the held-out mazes `worlds[1..]` (no held-out
+/// results when there are none). `on_pair` is called before each pair; `progress` once
+/// per finished episode.
+pub fn evaluate_all(
+    policies: &[Box<dyn Policy>],
+    scenarios: &[FaultScenario],
+    sim: &SimConfig,
+    protocol: &EvalProtocol,
+    worlds: &[EvalWorld],
+    on_pair: &mut dyn FnMut(&dyn Policy, &FaultScenario),
+    progress: &(dyn Fn() + Sync),
+) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), EvalError> {
+    let mut test = Vec::new();
+    let mut held_out = Vec::new();
+    for policy in policies {
+        for scenario in scenarios {
+            on_pair(policy.as_ref(), scenario);
+            let run =
+                |ws: &[EvalWorld]| evaluate(policy.as_ref(), scenario, sim, protocol, ws, progress);
+            test.push(run(&worlds[..1])?);
+            if worlds.len() > 1 {
+                held_out.push(run(&worlds[1..])?);
+            }
+        }
+    }
+    Ok((test, held_out))
+}

@@ -69,3 +69,60 @@ fn neither_baseline_survives_a_dead_front_sensor_and_braitenberg_collides_anyway
     assert_eq!(survival(&run(&Reactive::default(), "front")), 0.0);
     assert!(survival(&run(&Braitenberg::default(), "none")) < 0.2);
 }
+
+#[test]
+fn the_whole_protocol_runs_every_pair_in_order_and_matches_single_evaluations() {
+    use ftnav_learn::eval::evaluate_all;
+    let sim = SimConfig::default();
+    let worlds: Vec<EvalWorld> = [2019, 2020]
+        .map(|seed| EvalWorld {
+            seed,
+            world: Arc::new(sim.world.build(&sim.maze, seed).unwrap()),
+        })
+        .to_vec();
+    let protocol = EvalProtocol {
+        episodes: 3,
+        seed: 1,
+        trajectories: 0,
+        max_steps: Some(5),
+    };
+    let policies: Vec<Box<dyn Policy>> = vec![
+        Box::new(Braitenberg::default()),
+        Box::new(Reactive::default()),
+    ];
+    let scenarios = [
+        FaultScenario::healthy(),
+        FaultScenario::parse("front").unwrap(),
+    ];
+    let mut pairs = Vec::new();
+    let (test, held) = evaluate_all(
+        &policies,
+        &scenarios,
+        &sim,
+        &protocol,
+        &worlds,
+        &mut |p, s| pairs.push(format!("{}/{}", p.name(), s.name)),
+        &|| {},
+    )
+    .unwrap();
+    assert_eq!(pairs.len(), 4);
+    assert_eq!((test.len(), held.len()), (4, 4));
+    for (k, (r, h)) in test.iter().zip(&held).enumerate() {
+        let (p, s) = (&policies[k / 2], &scenarios[k % 2]);
+        assert_eq!(pairs[k], format!("{}/{}", p.name(), s.name));
+        let alone = evaluate(p.as_ref(), s, &sim, &protocol, &worlds[..1], &|| {}).unwrap();
+        assert_eq!(r.episodes, alone.episodes);
+        assert_eq!(h.episodes.len(), 3);
+    }
+    let (_, none) = evaluate_all(
+        &policies,
+        &scenarios,
+        &sim,
+        &protocol,
+        &worlds[..1],
+        &mut |_, _| {},
+        &|| {},
+    )
+    .unwrap();
+    assert!(none.is_empty());
+}

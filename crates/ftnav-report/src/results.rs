@@ -3,7 +3,7 @@
 //! `ftnav.evaluate`), and `episodes.csv`.
 
 use crate::stats::{histogram, mean, median, summarize, wilson_interval};
-use ftnav_learn::eval::{EpisodeRecord, EvalProtocol, ScenarioResult};
+use ftnav_learn::eval::{EpisodeRecord, EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::{Deserialize, Serialize};
@@ -17,6 +17,18 @@ pub struct EvalSeeds {
     pub maze_seed: u64,
     /// Seeds of the held-out mazes.
     pub held_out_maze_seeds: Vec<u64>,
+}
+
+impl EvalSeeds {
+    /// The seeds of an evaluation with master seed `seed` over `worlds` (the test maze
+    /// first, then the held-out mazes).
+    pub fn new(seed: u64, worlds: &[EvalWorld]) -> Self {
+        EvalSeeds {
+            seed,
+            maze_seed: worlds[0].seed,
+            held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
+        }
+    }
 }
 
 /// What an evaluation ran: the simulator, the protocol, the policies and the scenarios.

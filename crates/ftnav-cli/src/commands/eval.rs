@@ -6,7 +6,7 @@ use crate::cli::EvalArgs;
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, json_bytes, write_files_atomic};
 use crate::progress;
-use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
+use ftnav_learn::eval::{evaluate_all, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
 use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::results::{
@@ -66,21 +66,16 @@ pub fn run_protocol(
         (policies.len() * scenarios.len() * worlds.len()) as u64 * u64::from(protocol.episodes);
     let bar = progress::bar(total, "evaluating", quiet);
     let tick = || bar.inc(1);
-    let mut test = Vec::new();
-    let mut held = Vec::new();
-    for policy in policies {
-        for scenario in scenarios {
-            bar.set_message(format!("{} / {}", policy.name(), scenario.name));
-            let run = |ws: &[EvalWorld]| {
-                evaluate(policy.as_ref(), scenario, sim, protocol, ws, &tick)
-                    .map_err(|e| CliError::Failure(e.into()))
-            };
-            test.push(run(&worlds[..1])?);
-            if worlds.len() > 1 {
-                held.push(run(&worlds[1..])?);
-            }
-        }
-    }
+    let (test, held) = evaluate_all(
+        policies,
+        scenarios,
+        sim,
+        protocol,
+        worlds,
+        &mut |policy, scenario| bar.set_message(format!("{} / {}", policy.name(), scenario.name)),
+        &tick,
+    )
+    .map_err(|e| CliError::Failure(e.into()))?;
     bar.finish_and_clear();
     Ok((test, held))
 }
@@ -163,11 +158,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
         pool.install(|| run_protocol(&policies, &scenarios, &sim, &protocol, &worlds, args.quiet))?;
     let seconds = started.elapsed().as_secs_f64();
 
-    let seeds = EvalSeeds {
-        seed: args.seed,
-        maze_seed: args.maze_seed,
-        held_out_maze_seeds: worlds[1..].iter().map(|w| w.seed).collect(),
-    };
+    let seeds = EvalSeeds::new(args.seed, &worlds);
     let file = EvalResultsFile::new(
         std::env::args().collect(),
         &seeds,
