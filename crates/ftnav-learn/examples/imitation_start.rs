@@ -61,7 +61,7 @@ fn main() {
         "cloned in {:.1} s: {} samples, movement agreement {:.3}",
         started.elapsed().as_secs_f64(),
         cloned.samples,
-        cloned.movement_agreement
+        cloned.agreement
     );
     report(
         "demonstrator",

@@ -8,7 +8,7 @@
 //! | [`cmaes`] | CMA-ES with ask/tell, separable and full-covariance modes, serializable state |
 //! | [`eval`] | the paper's evaluation protocol, parallel and deterministic |
 //! | [`history`] | `training.csv`, written and read through serde |
-//! | [`imitation`] | the imitation start: a scanning demonstrator cloned into the fault-tolerant network |
+//! | [`imitation`] | the imitation start: a hand-written demonstrator cloned into a network (scanning for the fault-tolerant policy, reactive for the simple one) |
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
 //! | [`checkpoint`] | checkpoint files: writing, and reading back through a fresh run's validation |
 //! | [`preset`] | the training presets: the paper's configuration and ftnav's |

@@ -1,5 +1,7 @@
-//! Imitation warm start (beyond the paper): the fault-tolerant network cloned from a
-//! hand-written demonstrator, as the point CMA-ES starts from.
+//! Imitation warm start (beyond the paper): a network cloned from a hand-written
+//! demonstrator, as the point CMA-ES starts from. This module clones the
+//! [`ScanningDemonstrator`] into the fault-tolerant network; [`clone_reactive`] clones the
+//! reactive controller into the simple one (module `simple`).
 //!
 //! Trained from the origin on the seven masks, CMA-ES settles on circling in place: the
 //! safe compromise in every mask, found long before any candidate scans with a side sensor
@@ -19,10 +21,14 @@
 //! Everything is single-threaded and drawn from the run's seed: the same seed gives the
 //! same weights on every machine and for every number of threads.
 
+mod adam;
 mod demonstrator;
 pub mod dense;
+mod simple;
 
+use adam::Adam;
 pub use demonstrator::{DemoStep, ScanningDemonstrator, CLEAR_M};
+pub use simple::clone_reactive;
 
 use crate::eval::config_for;
 use crate::policy::fault_tolerant::{
@@ -30,6 +36,7 @@ use crate::policy::fault_tolerant::{
     STATE,
 };
 use crate::policy::mlp::MlpShape;
+use crate::policy::reactive::ReactiveParams;
 use crate::policy::Policy;
 use dense::Dense;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
@@ -59,6 +66,23 @@ pub struct ImitationConfig {
     pub batch_size: usize,
     /// Adam's step size. Default 0.003.
     pub learning_rate: f64,
+    /// Rounds of DAgger after the first fit (simple policy only): each adds the clone's
+    /// own episodes, labelled by the demonstrator, and fits again. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dagger_rounds: u32,
+    /// The simple policy's demonstrator: the reactive controller with these parameters
+    /// (its step and episode length are the simple policy's). Default: the documented
+    /// baseline.
+    #[serde(default, skip_serializing_if = "is_default_reactive")]
+    pub reactive: ReactiveParams,
+}
+
+fn is_default_reactive(p: &ReactiveParams) -> bool {
+    *p == ReactiveParams::default()
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 impl Default for ImitationConfig {
@@ -68,6 +92,8 @@ impl Default for ImitationConfig {
             epochs: 20,
             batch_size: 128,
             learning_rate: 3e-3,
+            dagger_rounds: 0,
+            reactive: ReactiveParams::default(),
         }
     }
 }
@@ -143,13 +169,15 @@ fn demonstrations(
 /// What a cloning produced.
 #[derive(Clone, Debug)]
 pub struct Cloned {
-    /// The fault-tolerant policy's weights.
+    /// The network's weights.
     pub weights: Vec<f64>,
-    /// Supervised samples (demonstrator steps and first steps).
+    /// Supervised samples (demonstrator steps, and the fault-tolerant policy's first
+    /// steps).
     pub samples: usize,
-    /// Share of the samples' movements the network picks like the demonstrator, in the
-    /// last epoch (measured before each update).
-    pub movement_agreement: f64,
+    /// Share of the samples on which the network acts like the demonstrator in the last
+    /// epoch (measured before each update): the same movement for the fault-tolerant
+    /// policy, both wheel commands within 2 motor units for the simple policy.
+    pub agreement: f64,
 }
 
 /// The three networks of the fault-tolerant policy with their places in the weights.
@@ -271,41 +299,6 @@ fn accumulate(
     agrees
 }
 
-/// Adam's moment estimates.
-struct Adam {
-    m: Vec<f64>,
-    v: Vec<f64>,
-    t: i32,
-    rate: f64,
-}
-
-impl Adam {
-    const BETA1: f64 = 0.9;
-    const BETA2: f64 = 0.999;
-    const EPSILON: f64 = 1e-8;
-
-    fn new(n: usize, rate: f64) -> Self {
-        Adam {
-            m: vec![0.0; n],
-            v: vec![0.0; n],
-            t: 0,
-            rate,
-        }
-    }
-
-    fn update(&mut self, p: &mut [f64], grad: &[f64], scale: f64) {
-        self.t += 1;
-        let c1 = 1.0 - Self::BETA1.powi(self.t);
-        let c2 = 1.0 - Self::BETA2.powi(self.t);
-        for i in 0..p.len() {
-            let g = grad[i] * scale;
-            self.m[i] = Self::BETA1 * self.m[i] + (1.0 - Self::BETA1) * g;
-            self.v[i] = Self::BETA2 * self.v[i] + (1.0 - Self::BETA2) * g * g;
-            p[i] -= self.rate * (self.m[i] / c1) / ((self.v[i] / c2).sqrt() + Self::EPSILON);
-        }
-    }
-}
-
 /// Clones the [`ScanningDemonstrator`] into the fault-tolerant policy's weights: its
 /// episodes in each of `scenarios` (fresh mazes, drawn from `seed`; as many per scenario
 /// as its weight asks, see [`ImitationConfig::episodes_per_scenario`]) under `sim`, then
@@ -325,7 +318,7 @@ pub fn clone_demonstrator(
     let mut order: Vec<usize> = (0..samples.len()).collect();
     let mut grad = vec![0.0; p.len()];
     let mut scratch = Scratch::default();
-    let mut movement_agreement = f64::NAN;
+    let mut agreement = f64::NAN;
     for _ in 0..config.epochs {
         for i in (1..order.len()).rev() {
             order.swap(i, rng.random_range(0..=i));
@@ -341,12 +334,12 @@ pub fn clone_demonstrator(
             }
             adam.update(&mut p, &grad, 1.0 / batch.len() as f64);
         }
-        movement_agreement = agreed as f64 / counted.max(1) as f64;
+        agreement = agreed as f64 / counted.max(1) as f64;
     }
     Ok(Cloned {
         weights: p,
         samples: samples.len(),
-        movement_agreement,
+        agreement,
     })
 }
 
@@ -391,9 +384,9 @@ mod tests {
         let majority = *counts.iter().max().unwrap() as f64 / total as f64;
         let bar = majority + (1.0 - majority) / 2.0;
         assert!(
-            a.movement_agreement > bar,
+            a.agreement > bar,
             "agreement {} ≤ {bar} (majority share {majority})",
-            a.movement_agreement
+            a.agreement
         );
         let c = clone_demonstrator(&small(), &scenarios, &sim, 4).unwrap();
         assert_ne!(a.weights, c.weights);

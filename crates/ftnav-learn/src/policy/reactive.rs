@@ -38,6 +38,14 @@ pub struct ReactiveParams {
     pub cruise: i32,
     /// Speed of the inner wheel in a turn, motor units. Default 0 (pivot on it).
     pub pivot_inner: i32,
+    /// When turning with a side reading below this (metres), turn on the spot at
+    /// ±`spin_speed` instead of pivoting on the inner wheel: a pivot swings the body
+    /// sideways, a turn on the spot cannot touch a wall it does not already touch.
+    /// Default 0 (always pivot).
+    pub spin_side_distance: f64,
+    /// Wheel speed of a turn on the spot, motor units. Default 25 (about 96° in a 4 s
+    /// step, the same as a pivot at full speed).
+    pub spin_speed: i32,
     /// A reading that rose by more than this (metres) in one step is taken for a missed
     /// echo and replaced by the previous reading; 0 turns the filter off. Default 1.5.
     pub echo_jump: f64,
@@ -54,10 +62,57 @@ impl Default for ReactiveParams {
             turn_distance: 0.4,
             cruise: 50,
             pivot_inner: 0,
+            spin_side_distance: 0.0,
+            spin_speed: 25,
             echo_jump: 1.5,
             step_seconds: 4.0,
             steps: 60,
         }
+    }
+}
+
+impl ReactiveParams {
+    /// Largest distance setting, metres.
+    pub const MAX_DISTANCE: f64 = 1000.0;
+
+    /// Checks every field; the error names the field and what is allowed.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let distance = |field: &'static str, v: f64, zero_ok: bool| {
+            if v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0)) && v <= Self::MAX_DISTANCE {
+                Ok(())
+            } else {
+                let low = if zero_ok { "[0" } else { "(0" };
+                Err((
+                    field,
+                    format!(
+                        "must be a number in {low}, {}], got {v}",
+                        Self::MAX_DISTANCE
+                    ),
+                ))
+            }
+        };
+        let speed = |field: &'static str, v: i32| {
+            if (-50..=50).contains(&v) {
+                Ok(())
+            } else {
+                Err((field, format!("must be an integer in [-50, 50], got {v}")))
+            }
+        };
+        distance("max_range", self.max_range, false)?;
+        distance("turn_distance", self.turn_distance, true)?;
+        distance("spin_side_distance", self.spin_side_distance, true)?;
+        distance("echo_jump", self.echo_jump, true)?;
+        distance("step_seconds", self.step_seconds, false)?;
+        speed("cruise", self.cruise)?;
+        speed("pivot_inner", self.pivot_inner)?;
+        speed("spin_speed", self.spin_speed)?;
+        if !(1..=1_000_000).contains(&self.steps) {
+            return Err((
+                "steps",
+                format!("must be an integer in [1, 1000000], got {}", self.steps),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -88,8 +143,13 @@ impl Reactive {
     pub fn command_for(&self, ranges: [f64; 3]) -> WheelCommand {
         let p = &self.params;
         let [right, front, left] = ranges;
+        let spin = right.min(left) < p.spin_side_distance;
         if front >= p.turn_distance {
             WheelCommand::new(p.cruise, p.cruise)
+        } else if spin && left > right {
+            WheelCommand::new(-p.spin_speed, p.spin_speed)
+        } else if spin {
+            WheelCommand::new(p.spin_speed, -p.spin_speed)
         } else if left > right {
             WheelCommand::new(p.pivot_inner, p.cruise)
         } else {
@@ -174,6 +234,32 @@ mod tests {
         // A rise below the threshold (turning out of a corner) is believed.
         let o = obs([0.3, 1.5, 1.0], [0.3, 0.3, 1.0]);
         assert!((p.filtered_ranges(&o)[1] - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_near_side_wall_turns_on_the_spot_when_asked() {
+        let mut p = Reactive {
+            params: ReactiveParams {
+                spin_side_distance: 0.15,
+                ..ReactiveParams::default()
+            },
+        };
+        // Front blocked, right wall 0.1 m away: spin left on the spot.
+        assert_eq!(
+            p.act(&obs([0.1, 0.3, 1.2], [0.1, 0.5, 1.2])),
+            WheelCommand::new(-25, 25)
+        );
+        // Sides clear: pivot as before.
+        assert_eq!(
+            p.act(&obs([0.5, 0.3, 1.2], [0.5, 0.5, 1.2])),
+            WheelCommand::new(0, 50)
+        );
+        assert!(p.params.check().is_ok());
+        let bad = ReactiveParams {
+            spin_speed: 60,
+            ..ReactiveParams::default()
+        };
+        assert_eq!(bad.check().unwrap_err().0, "spin_speed");
     }
 
     #[test]

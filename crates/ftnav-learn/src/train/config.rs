@@ -137,9 +137,9 @@ pub enum SearchStart {
     /// All weights 0 (the paper).
     #[default]
     Origin,
-    /// The fault-tolerant network cloned from the scanning demonstrator
-    /// ([`crate::imitation`]), on the scenarios of [`TrainConfig::faults`], from the run's
-    /// seed.
+    /// The network cloned from a hand-written demonstrator ([`crate::imitation`]): the
+    /// scanning demonstrator for the fault-tolerant policy, the reactive controller for the
+    /// simple one; on the scenarios of [`TrainConfig::faults`], from the run's seed.
     Imitation(ImitationConfig),
 }
 
@@ -269,12 +269,21 @@ impl TrainConfig {
             check_weights("warmup.faults", &w.faults)?;
         }
         if let SearchStart::Imitation(c) = &self.start {
-            if self.architecture != Architecture::FaultTolerant {
+            if self.architecture == Architecture::FaultTolerant && c.dagger_rounds > 0 {
                 return Err(invalid(
-                    "start",
-                    "the imitation start clones a demonstrator of the fault-tolerant policy; use it with architecture fault-tolerant",
+                    "start.dagger_rounds",
+                    "DAgger rounds apply to the simple policy's cloning; use 0 with architecture fault-tolerant",
                 ));
             }
+            c.reactive
+                .check()
+                .map_err(|(field, why)| invalid("start.reactive", format!("{field} {why}")))?;
+            int(
+                "start.dagger_rounds",
+                u64::from(c.dagger_rounds),
+                0,
+                MAX_IMITATION_DAGGER_ROUNDS,
+            )?;
             int(
                 "start.episodes_per_scenario",
                 u64::from(c.episodes_per_scenario),
@@ -340,6 +349,7 @@ impl TrainConfig {
             SearchStart::Origin => 0,
             SearchStart::Imitation(c) => u64::from(c.episodes_per_scenario)
                 .saturating_mul(scenarios)
+                .saturating_mul(u64::from(c.dagger_rounds) + 1)
                 .saturating_mul(61 * 400),
         };
         samples
@@ -359,6 +369,8 @@ pub mod limits {
     pub const MAX_IMITATION_EPOCHS: u64 = 100_000;
     /// Largest mini-batch of an imitation start.
     pub const MAX_IMITATION_BATCH: u64 = 1_000_000;
+    /// Most DAgger rounds of an imitation start.
+    pub const MAX_IMITATION_DAGGER_ROUNDS: u64 = 1_000;
     /// Most generations of a phase (main, fine-tuning, warm-up).
     pub const MAX_GENERATIONS: u64 = 10_000_000;
     /// Largest CMA-ES population.

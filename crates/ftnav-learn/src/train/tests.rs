@@ -313,13 +313,16 @@ fn the_imitation_start_is_where_every_main_run_starts_and_survives_a_checkpoint(
 }
 
 #[test]
-fn the_imitation_start_is_for_the_fault_tolerant_policy_only() {
+fn the_simple_policy_starts_from_the_reactive_clone_and_bad_settings_are_named() {
     let cfg = TrainConfig {
         start: tiny_imitation().start,
         ..tiny(Architecture::Simple)
     };
-    let e = Trainer::new(cfg, SimConfig::default()).unwrap_err();
-    assert!(e.to_string().contains("`start`"), "{e}");
+    let t = Trainer::new(cfg, SimConfig::default()).unwrap();
+    let start = t.start_point();
+    assert_eq!(start.len(), Architecture::Simple.parameter_count());
+    assert!(start.iter().any(|w| *w != 0.0));
+    assert_eq!(t.es.mean(), &start[..]);
     let cfg = TrainConfig {
         start: SearchStart::Imitation(crate::imitation::ImitationConfig {
             learning_rate: 0.0,
@@ -329,4 +332,32 @@ fn the_imitation_start_is_for_the_fault_tolerant_policy_only() {
     };
     let e = Trainer::new(cfg, SimConfig::default()).unwrap_err();
     assert!(e.to_string().contains("start.learning_rate"), "{e}");
+    // DAgger rounds are the simple policy's.
+    let cfg = TrainConfig {
+        start: SearchStart::Imitation(crate::imitation::ImitationConfig {
+            dagger_rounds: 1,
+            ..Default::default()
+        }),
+        ..tiny(Architecture::FaultTolerant)
+    };
+    let e = Trainer::new(cfg, SimConfig::default()).unwrap_err();
+    assert!(e.to_string().contains("start.dagger_rounds"), "{e}");
+    // The demonstrator's parameters are checked like every other setting.
+    let cfg = TrainConfig {
+        start: SearchStart::Imitation(crate::imitation::ImitationConfig {
+            reactive: crate::policy::reactive::ReactiveParams {
+                turn_distance: f64::NAN,
+                ..Default::default()
+            },
+            ..Default::default()
+        }),
+        ..tiny(Architecture::Simple)
+    };
+    let e = Trainer::new(cfg, SimConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("start.reactive") && e.contains("turn_distance"),
+        "{e}"
+    );
 }

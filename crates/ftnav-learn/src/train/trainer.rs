@@ -5,9 +5,8 @@ use super::{
     tags, Candidate, GenerationRecord, Phase, SearchStart, TrainConfig, TrainError, Trainer,
 };
 use crate::cmaes::{Cmaes, CmaesOptions};
-use crate::eval::config_for;
-use crate::imitation::clone_demonstrator;
-use crate::policy::fault_tolerant::FaultTolerantPolicy;
+use crate::imitation::{clone_demonstrator, clone_reactive};
+use crate::policy::file::Architecture;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::rng::derive_seed;
 use std::sync::Arc;
@@ -31,13 +30,13 @@ impl Trainer {
         let start_point = match &config.start {
             SearchStart::Origin => None,
             SearchStart::Imitation(imitation) => {
-                let policy = FaultTolerantPolicy::new(vec![0.0; n].into());
-                let cloned = clone_demonstrator(
-                    imitation,
-                    &config.faults,
-                    &config_for(&policy, &sim),
-                    derive_seed(config.seed, &[tags::IMITATION]),
-                )?;
+                let seed = derive_seed(config.seed, &[tags::IMITATION]);
+                let cloned = match config.architecture {
+                    Architecture::FaultTolerant => {
+                        clone_demonstrator(imitation, &config.faults, &sim, seed)?
+                    }
+                    Architecture::Simple => clone_reactive(imitation, &config.faults, &sim, seed)?,
+                };
                 Some(cloned.weights)
             }
         };
