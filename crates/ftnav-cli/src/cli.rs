@@ -1,7 +1,7 @@
 //! The command line: every flag, its default and its help text.
 
 use clap::{Args, Parser, Subcommand};
-use ftnav_learn::train::limits::{MAX_GAIN, MAX_GENERATIONS, MAX_RESTARTS};
+use ftnav_learn::train::limits::{MAX_GAIN, MAX_GENERATIONS, MAX_RESTARTS, MAX_SIGMA};
 use std::path::PathBuf;
 
 /// Learn and test fault-tolerant navigation behaviours for small robots.
@@ -218,8 +218,9 @@ pub enum FaultSamplingArg {
 pub enum StartArg {
     /// All weights 0 (the paper).
     Origin,
-    /// The scanning demonstrator cloned into the fault-tolerant network (fault-tolerant
-    /// policy only; see docs/DECISIONS.md, "Imitation start").
+    /// A hand-written demonstrator cloned into the network: the scanning controller for
+    /// the fault-tolerant policy, the reactive controller for the simple one (see
+    /// docs/DECISIONS.md, "Imitation start").
     Imitation,
 }
 
@@ -284,6 +285,12 @@ pub struct TrainArgs {
     /// (default 2; in (0, 1000]).
     #[arg(long, value_name = "G", value_parser = positive_f64(MAX_GAIN))]
     pub search_gain: Option<f64>,
+    /// Initial step size of every main-phase run (paper: 0.1; in (0, 100]).
+    #[arg(long, value_name = "S", value_parser = positive_f64(MAX_SIGMA))]
+    pub sigma: Option<f64>,
+    /// Step size of the fine-tuning (paper: 0.01; in (0, 100]).
+    #[arg(long, value_name = "S", value_parser = positive_f64(MAX_SIGMA))]
+    pub fine_tune_sigma: Option<f64>,
     /// Draw the candidates of a generation independently instead of in mirrored pairs
     /// m ± σy with pairwise selection (the default).
     #[arg(long)]
@@ -306,9 +313,10 @@ pub struct TrainArgs {
     /// Fault scenarios of the warm-up generations, comma-separated, uniformly.
     #[arg(long, value_name = "LIST", requires = "warmup")]
     pub warmup_faults: Option<String>,
-    /// Where the search starts: the origin (the paper), or the scanning demonstrator
-    /// cloned into the fault-tolerant network by supervised learning (its default
-    /// settings; the run's seed draws its episodes and initial weights).
+    /// Where the search starts: the origin (the paper), or a hand-written demonstrator
+    /// cloned into the network by supervised learning (the scanning controller for the
+    /// fault-tolerant policy, the reactive one for the simple policy; default settings;
+    /// the run's seed draws its episodes and initial weights).
     #[arg(long, value_enum)]
     pub start: Option<StartArg>,
     /// Further independent main-phase runs; the best by validation is fine-tuned (at
@@ -339,7 +347,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
     /// Continue the run checkpointed in DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "preset", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling", "fault_sampling", "warmup", "warmup_faults", "start", "restarts", "episodes_per_candidate", "population"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["policy", "preset", "out", "config", "faults", "search_scaling", "search_gain", "independent_sampling", "fault_sampling", "warmup", "warmup_faults", "start", "restarts", "episodes_per_candidate", "population", "sigma", "fine_tune_sigma"])]
     pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]

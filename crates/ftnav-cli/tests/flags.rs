@@ -29,6 +29,11 @@ fn flag_errors_are_one_line_naming_the_flag_and_negative_numbers_reach_the_check
         &["train", "--search-gain", "nan", "--out", o],
         "--search-gain",
     );
+    assert_one_line_error(&["train", "--sigma", "0", "--out", o], "--sigma");
+    assert_one_line_error(
+        &["train", "--fine-tune-sigma", "101", "--out", o],
+        "--fine-tune-sigma",
+    );
     assert_one_line_error(&["bench", "--episodes", "-1"], "--episodes");
     assert!(files_in(&out).is_empty());
 }

@@ -148,6 +148,14 @@ fn training_options_of_the_optimiser_reach_the_policy_file() {
     assert_eq!(defaults["mirrored_sampling"], true);
     let gain = train("opt-gain", &["--search-gain", "3.5"]);
     assert_eq!(gain["search_scaling"]["gain"], 3.5);
+    let steps = train(
+        "opt-sigma",
+        &["--sigma", "0.05", "--fine-tune-sigma", "0.02"],
+    );
+    assert_eq!(
+        (steps["sigma"].clone(), steps["fine_tune_sigma"].clone()),
+        (0.05.into(), 0.02.into())
+    );
     let plain = train(
         "opt-plain",
         &["--search-scaling", "uniform", "--independent-sampling"],
@@ -253,20 +261,12 @@ fn an_edited_checkpoint_is_rejected_naming_the_file_and_field() {
 }
 
 #[test]
-fn the_imitation_start_is_refused_for_the_simple_policy() {
-    let out = tmp("train-imitation-simple");
-    assert_bad_input(
-        &[
-            "train",
-            "--policy",
-            "simple",
-            "--start",
-            "imitation",
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
-        &out,
-        "`start`",
-    );
+fn the_simple_policy_starts_from_the_reactive_clone_unless_told_otherwise() {
+    let preset = one_generation_config("start-simple-preset", &[])["train"].clone();
+    assert_eq!(preset["start"]["kind"], "imitation");
+    assert_eq!(preset["start"]["reactive"]["spin_side_distance"], 0.15);
+    // `--start origin` replaces the preset's start; the origin is not written.
+    let origin =
+        one_generation_config("start-simple-origin", &["--start", "origin"])["train"].clone();
+    assert!(origin.get("start").is_none(), "{origin}");
 }

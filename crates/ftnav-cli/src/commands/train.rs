@@ -131,6 +131,12 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
     if let Some(n) = args.population {
         cfg.population = n as usize;
     }
+    if let Some(s) = args.sigma {
+        cfg.sigma = s;
+    }
+    if let Some(s) = args.fine_tune_sigma {
+        cfg.fine_tune_sigma = s;
+    }
     let trainer = Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))?;
     prepare_out_dir(out)?;
     check_output_names(out, &OUTPUT_NAMES)?;
