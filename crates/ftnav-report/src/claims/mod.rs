@@ -223,6 +223,10 @@ pub struct ClaimInputs<'a, 'e> {
     /// Best training score (mean return of the best candidate in a generation) of an
     /// architecture, if its training history is known.
     pub best_training: &'a dyn Fn(Architecture) -> Option<f64>,
+    /// Whether an architecture trained with a reward other than SPEC §5's: its training
+    /// score is then not comparable with the paper's, and its training-reward claim is
+    /// not judged.
+    pub shaped_reward: &'a dyn Fn(Architecture) -> bool,
     /// Generations per hour of a paper-scale simple-policy training on this machine.
     pub generations_per_hour: Option<f64>,
     /// Threads used.
@@ -230,6 +234,23 @@ pub struct ClaimInputs<'a, 'e> {
 }
 
 impl ClaimInputs<'_, '_> {
+    /// The architecture of a learned role.
+    fn architecture(role: Role) -> Option<Architecture> {
+        match role {
+            Role::Simple => Some(Architecture::Simple),
+            Role::FaultTolerant => Some(Architecture::FaultTolerant),
+            Role::Braitenberg => None,
+        }
+    }
+
+    /// Whether `spec` judges the training score of a policy trained with a shaped reward.
+    fn judges_shaped_training(&self, spec: &ClaimSpec) -> bool {
+        spec.conditions
+            .iter()
+            .any(|c| c.metric == Metric::BestTrainingScore)
+            && Self::architecture(spec.role).is_some_and(|a| (self.shaped_reward)(a))
+    }
+
     fn key(&self, role: Role) -> PolicyKey {
         match role {
             Role::Simple => PolicyKey::Learned(self.preset, Architecture::Simple),
@@ -242,10 +263,9 @@ impl ClaimInputs<'_, '_> {
 impl Facts for ClaimInputs<'_, '_> {
     fn value(&self, role: Role, mask: Mask, metric: Metric) -> Option<f64> {
         match metric {
-            Metric::BestTrainingScore => match role {
-                Role::Simple => (self.best_training)(Architecture::Simple),
-                Role::FaultTolerant => (self.best_training)(Architecture::FaultTolerant),
-                Role::Braitenberg => None,
+            Metric::BestTrainingScore => match Self::architecture(role) {
+                Some(a) if !(self.shaped_reward)(a) => (self.best_training)(a),
+                _ => None,
             },
             Metric::GenerationsPerHour => self.generations_per_hour,
             _ => metric.of_entry((self.entry)(self.key(role), mask)?),
@@ -265,7 +285,13 @@ pub fn claims(inputs: &ClaimInputs) -> Vec<Claim> {
             let reproduced = verdict(spec, inputs);
             let ours = reproduced
                 .and_then(|_| (spec.shown)(inputs))
-                .unwrap_or_else(|| "not measured".into());
+                .unwrap_or_else(|| {
+                    if inputs.judges_shaped_training(spec) {
+                        "not comparable: trained with a shaped reward".into()
+                    } else {
+                        "not measured".into()
+                    }
+                });
             Claim {
                 policy: spec.role_name().into(),
                 fault: spec.mask.map_or("—", Mask::name).into(),
@@ -350,11 +376,13 @@ mod tests {
                 .find(|e| e.policy == k.name() && e.fault == m.name())
         };
         let no_training = |_: Architecture| None;
+        let spec_reward = |_: Architecture| false;
         let verdict = |preset: Preset| {
             claims(&ClaimInputs {
                 preset,
                 entry: &find,
                 best_training: &no_training,
+                shaped_reward: &spec_reward,
                 generations_per_hour: None,
                 threads: 2,
             })
@@ -364,5 +392,22 @@ mod tests {
         // Unmeasured claims say so.
         let c = &verdict(Preset::Paper)[1];
         assert_eq!((c.reproduced, c.ours.as_str()), (None, "not measured"));
+        // A training score under a shaped reward is not judged, however high.
+        let high = |_: Architecture| Some(1e6);
+        let shaped = |a: Architecture| a == Architecture::Simple;
+        let c = claims(&ClaimInputs {
+            preset: Preset::Ftnav,
+            entry: &find,
+            best_training: &high,
+            shaped_reward: &shaped,
+            generations_per_hour: None,
+            threads: 2,
+        });
+        assert_eq!(
+            (c[1].reproduced, c[1].ours.as_str()),
+            (None, "not comparable: trained with a shaped reward")
+        );
+        // The fault-tolerant policy's training claim is judged on its unshaped score.
+        assert_eq!(c[4].reproduced, Some(true));
     }
 }

@@ -19,6 +19,7 @@ use ftnav_learn::preset::Preset;
 use ftnav_learn::train::{GenerationRecord, TrainConfig};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, Mask};
+use ftnav_sim::reward::RewardConfig;
 use ftnav_sim::world::arena::MapError;
 use std::sync::Arc;
 use std::time::Instant;
@@ -348,12 +349,15 @@ fn claim_rows(
                     .map(|r| r.best)
                     .reduce(f64::max)
             };
+            let shaped =
+                |arch: Architecture| preset.sim_config(arch).reward != RewardConfig::default();
             let simple = set.history(preset, Architecture::Simple);
             let simple_hours = simple.iter().map(|r| r.seconds).sum::<f64>() / 3600.0;
             let inputs = ClaimInputs {
                 preset,
                 entry: &entry,
                 best_training: &best,
+                shaped_reward: &shaped,
                 generations_per_hour: (simple_hours > 0.0)
                     .then(|| simple.len() as f64 / simple_hours),
                 threads,
