@@ -14,10 +14,14 @@
 
 use crate::imitation::ImitationConfig;
 use crate::policy::file::Architecture;
+use crate::policy::reactive::ReactiveParams;
 use crate::train::{FaultSampling, SearchStart, TrainConfig};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use serde::{Deserialize, Serialize};
+
+/// Generations of each of the `ftnav` preset's four tuning runs of the simple policy.
+const SIMPLE_TUNING_GENERATIONS: u64 = 100;
 
 /// A named training configuration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -65,11 +69,23 @@ impl Preset {
         let paper = TrainConfig::paper(architecture);
         match (self, architecture) {
             (Preset::Paper, _) => paper,
-            // Four independent main-phase runs of 16 episodes per candidate; the best by
-            // validation is fine-tuned.
+            // The search starts from the reactive controller (turning on the spot near a
+            // side wall) cloned into the network; four runs of CMA-ES tune it with the
+            // fine-tuning step size, 64 episodes per candidate, and the best by validation
+            // is the result.
             (Preset::Ftnav, Architecture::Simple) => TrainConfig {
+                generations: SIMPLE_TUNING_GENERATIONS,
+                sigma: paper.fine_tune_sigma,
+                fine_tune_generations: 0,
                 restarts: 3,
-                episodes_per_candidate: 16,
+                episodes_per_candidate: 64,
+                start: SearchStart::Imitation(ImitationConfig {
+                    reactive: ReactiveParams {
+                        spin_side_distance: 0.15,
+                        ..ReactiveParams::default()
+                    },
+                    ..ImitationConfig::default()
+                }),
                 ..paper
             },
             // The search starts from the scanning demonstrator cloned into the network and
@@ -105,8 +121,9 @@ impl Preset {
     pub fn sim_config(self, architecture: Architecture) -> SimConfig {
         let mut sim = SimConfig::default();
         if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
-            sim.reward.collision_penalty = 200.0;
+            sim.reward.collision_penalty = 400.0;
             sim.reward.new_map_cell_reward = 1.0;
+            sim.reward.distance_reward = 25.0;
         }
         sim
     }
@@ -121,12 +138,16 @@ impl Preset {
             }
             Preset::Ftnav => {
                 "ftnav's configuration. Robot, sensors, noise, networks, inputs, faults and \
-                 evaluation are the paper's; training changes. Simple policy: a collision \
-                 costs 200 and each 10 cm cell of the 80 × 40 map first entered earns 1 (under \
-                 SPEC's reward a collision costs only the rewards it forfeits and driving fast \
-                 is paid only through earlier coverage, so training settles on a slow, risky \
-                 style), and four independent runs of 16 episodes per candidate, the best by \
-                 validation fine-tuned. Fault-tolerant policy: SPEC's reward, but the search \
+                 evaluation are the paper's; training changes. Simple policy: the search \
+                 starts from the reactive controller (full speed, turning at a wall, on the \
+                 spot when a side wall is near) cloned into the network by supervised \
+                 learning, and four runs of 100 CMA-ES generations with the fine-tuning step \
+                 size and 64 episodes per candidate tune it, the best by validation kept, on \
+                 a reward where a collision costs 400, each 10 cm cell of the 80 × 40 map \
+                 first entered earns 1 and each metre driven forwards 25 (under SPEC's reward \
+                 a collision costs only the rewards it forfeits and driving fast is paid only \
+                 through earlier coverage, so training from the origin settles on a slow \
+                 style). Fault-tolerant policy: SPEC's reward, but the search \
                  starts from a hand-written scanning demonstrator (it turns so that a side \
                  sensor looks where it is about to drive) cloned into the network by \
                  supervised learning, and CMA-ES tunes it for 300 generations with the \

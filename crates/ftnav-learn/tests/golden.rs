@@ -56,8 +56,9 @@ fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() 
     assert_eq!(measure("fault-tolerant", Mask::Front), GOLDEN_FT_FRONT);
 }
 
-/// `policies/simple.json`, no faults: 19 of 20 survive, 1194 steps, 167.0 m in all.
-const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (19, 1194, 0x4064df00e646be9b);
+/// `policies/simple.json` (the reactive clone, tuned), no faults: 16 of 20 survive, 1076
+/// steps, 176.2 m in all.
+const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (16, 1076, 0x406605738e305472);
 /// `policies/fault-tolerant.json` (the imitation start, tuned), front sensor dead: 16 of
 /// 20 survive, 1072 steps, 89.9 m.
 const GOLDEN_FT_FRONT: (usize, u64, u64) = (16, 1072, 0x405678fe2edddada);
