@@ -21,12 +21,11 @@
 //! Everything is single-threaded and drawn from the run's seed: the same seed gives the
 //! same weights on every machine and for every number of threads.
 
-mod adam;
 mod demonstrator;
 pub mod dense;
+mod fit;
 mod simple;
 
-use adam::Adam;
 pub use demonstrator::{DemoStep, ScanningDemonstrator, CLEAR_M};
 pub use simple::clone_reactive;
 
@@ -43,7 +42,7 @@ use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
 use ftnav_sim::faults::WeightedScenario;
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::robot::WheelCommand;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -200,19 +199,6 @@ impl Networks {
         let nf = self.fusion.parameter_count();
         (nf, nf + self.perception.parameter_count())
     }
-
-    /// Weights uniform in ±1/√fan-in, biases 0.
-    fn initial(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        let mut p = Vec::new();
-        for layers in [&FUSION_LAYERS, &PERCEPTION_LAYERS, &MOVEMENT_LAYERS] {
-            for w in layers.windows(2) {
-                let s = 1.0 / (w[0] as f64).sqrt();
-                p.extend((0..w[0] * w[1]).map(|_| rng.random_range(-s..s)));
-                p.extend(std::iter::repeat_n(0.0, w[1]));
-            }
-        }
-        p
-    }
 }
 
 /// Scratch buffers of one sample's gradient.
@@ -313,29 +299,18 @@ pub fn clone_demonstrator(
     let samples = demonstrations(config, scenarios, sim, seed)?;
     let nets = Networks::new();
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[tags::INIT]));
-    let mut p = nets.initial(&mut rng);
-    let mut adam = Adam::new(p.len(), config.learning_rate);
-    let mut order: Vec<usize> = (0..samples.len()).collect();
-    let mut grad = vec![0.0; p.len()];
+    let mut p = fit::initial_weights(
+        &[&FUSION_LAYERS, &PERCEPTION_LAYERS, &MOVEMENT_LAYERS],
+        &mut rng,
+    );
     let mut scratch = Scratch::default();
-    let mut agreement = f64::NAN;
-    for _ in 0..config.epochs {
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.random_range(0..=i));
-        }
-        let (mut agreed, mut counted) = (0usize, 0usize);
-        for batch in order.chunks(config.batch_size.max(1)) {
-            grad.iter_mut().for_each(|g| *g = 0.0);
-            for &k in batch {
-                if let Some(a) = accumulate(&nets, &p, &samples[k], &mut grad, &mut scratch) {
-                    agreed += usize::from(a);
-                    counted += 1;
-                }
-            }
-            adam.update(&mut p, &grad, 1.0 / batch.len() as f64);
-        }
-        agreement = agreed as f64 / counted.max(1) as f64;
-    }
+    let agreement = fit::fit_epochs(
+        &mut p,
+        samples.len(),
+        (config.epochs, config.batch_size, config.learning_rate),
+        &mut rng,
+        |k, p, grad| accumulate(&nets, p, &samples[k], grad, &mut scratch),
+    );
     Ok(Cloned {
         weights: p,
         samples: samples.len(),

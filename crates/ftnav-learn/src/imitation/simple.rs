@@ -15,8 +15,8 @@
 //! drifts off the demonstrator's states learns what the demonstrator would do there.
 //! Single-threaded and drawn from the run's seed, so the weights are deterministic.
 
-use super::adam::Adam;
 use super::dense::Dense;
+use super::fit::{fit_epochs, initial_weights};
 use super::{episodes_for, tags, Cloned, ImitationConfig};
 use crate::eval::config_for;
 use crate::policy::mlp::MlpShape;
@@ -27,7 +27,7 @@ use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
 use ftnav_sim::faults::WeightedScenario;
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::robot::WheelCommand;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// Targets past ±1 by this factor, so that a full-speed command saturates at ±50.
@@ -97,17 +97,6 @@ fn demonstrator(config: &ImitationConfig) -> Reactive {
     }
 }
 
-/// Weights uniform in ±1/√fan-in, biases 0.
-fn initial(rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let mut p = Vec::new();
-    for w in SIMPLE_LAYERS.windows(2) {
-        let s = 1.0 / (w[0] as f64).sqrt();
-        p.extend((0..w[0] * w[1]).map(|_| rng.random_range(-s..s)));
-        p.extend(std::iter::repeat_n(0.0, w[1]));
-    }
-    p
-}
-
 /// `config.epochs` passes of Adam over `samples`; returns the share of samples whose
 /// commands agreed with the demonstrator's in the last pass (measured before each update).
 fn fit(
@@ -117,35 +106,25 @@ fn fit(
     config: &ImitationConfig,
     rng: &mut ChaCha8Rng,
 ) -> f64 {
-    let mut adam = Adam::new(p.len(), config.learning_rate);
-    let mut order: Vec<usize> = (0..samples.len()).collect();
-    let mut grad = vec![0.0; p.len()];
     let (mut acts, mut grad_in) = (Vec::new(), Vec::new());
-    let mut agreement = f64::NAN;
     let wheel = crate::policy::simple::to_wheel;
-    for _ in 0..config.epochs {
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.random_range(0..=i));
-        }
-        let mut agreed = 0usize;
-        for batch in order.chunks(config.batch_size.max(1)) {
-            grad.iter_mut().for_each(|g| *g = 0.0);
-            for &k in batch {
-                let sample = &samples[k];
-                let y = net.forward(p, &sample.input, &mut acts);
-                agreed += usize::from(
-                    y.iter()
-                        .zip(&sample.target)
-                        .all(|(y, t)| (wheel(*y) - wheel(*t)).abs() <= AGREEMENT_UNITS),
-                );
-                let gy: Vec<f64> = y.iter().zip(&sample.target).map(|(y, t)| y - t).collect();
-                net.backward(p, &acts, &gy, &mut grad, &mut grad_in);
-            }
-            adam.update(p, &grad, 1.0 / batch.len() as f64);
-        }
-        agreement = agreed as f64 / samples.len().max(1) as f64;
-    }
-    agreement
+    fit_epochs(
+        p,
+        samples.len(),
+        (config.epochs, config.batch_size, config.learning_rate),
+        rng,
+        |k, p, grad| {
+            let sample = &samples[k];
+            let y = net.forward(p, &sample.input, &mut acts);
+            let agrees = y
+                .iter()
+                .zip(&sample.target)
+                .all(|(y, t)| (wheel(*y) - wheel(*t)).abs() <= AGREEMENT_UNITS);
+            let gy: Vec<f64> = y.iter().zip(&sample.target).map(|(y, t)| y - t).collect();
+            net.backward(p, &acts, &gy, grad, &mut grad_in);
+            Some(agrees)
+        },
+    )
 }
 
 /// Clones the [`Reactive`] controller into the simple policy's weights: its episodes in
@@ -161,7 +140,7 @@ pub fn clone_reactive(
 ) -> Result<Cloned, EnvError> {
     let net = Dense::new(&MlpShape::new(&SIMPLE_LAYERS));
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[tags::INIT]));
-    let mut p = initial(&mut rng);
+    let mut p = initial_weights(&[&SIMPLE_LAYERS], &mut rng);
     let mut demonstrator = demonstrator(config);
     let mut samples = labelled_episodes(config, scenarios, sim, seed, 0, &mut demonstrator)?;
     let mut agreement = fit(&net, &mut p, &samples, config, &mut rng);
