@@ -73,7 +73,7 @@ fn labelled_episodes(
                 |env, obs| {
                     samples.push(Sample {
                         input: SimplePolicy::input(obs),
-                        target: target(demonstrator.command_for(demonstrator.filtered_ranges(obs))),
+                        target: target(demonstrator.command(obs)),
                     });
                     let command = driver.act(obs);
                     env.step(command)

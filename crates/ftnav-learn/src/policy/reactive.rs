@@ -139,6 +139,12 @@ impl Reactive {
         })
     }
 
+    /// The wheel command for an observation: [`Reactive::command_for`] its
+    /// [`Reactive::filtered_ranges`] (what [`Policy::act`] does, without `&mut`).
+    pub fn command(&self, observation: &Observation) -> WheelCommand {
+        self.command_for(self.filtered_ranges(observation))
+    }
+
     /// The wheel command for filtered readings in metres, `[right, front, left]`.
     pub fn command_for(&self, ranges: [f64; 3]) -> WheelCommand {
         let p = &self.params;
@@ -172,7 +178,7 @@ impl Policy for Reactive {
     }
 
     fn act(&mut self, observation: &Observation) -> WheelCommand {
-        self.command_for(self.filtered_ranges(observation))
+        self.command(observation)
     }
 
     fn clone_box(&self) -> Box<dyn Policy> {
