@@ -172,7 +172,7 @@ impl Sim {
         let pose = self.env.state().pose;
         d.set_item("pose", (pose.x, pose.y, pose.theta))?;
         let readings = self.env.last_step().info.readings;
-        let working = self.env.faults().working_at(self.env.steps());
+        let working = self.env.true_working();
         let cones: Vec<(f64, f64, f64, f64, f64, bool)> = self
             .rig
             .cones(&pose)

@@ -118,11 +118,22 @@ pub struct EvalArgs {
     /// `ftnav train`.
     #[arg(long, default_value = "braitenberg", value_name = "LIST")]
     pub policy: String,
-    /// Fault scenarios, comma-separated, or `all` for the paper's seven masks (none, front,
-    /// left, right, front+left, front+right, sides). Typed faults: dead:front@30,
-    /// stuck:left=0.5, noise:front=0.2, dropout:right=0.3, bias:front=-0.25, motor:left=0.5.
+    /// Fault scenarios, comma-separated; `all` for the paper's seven masks (none, front,
+    /// left, right, front+left, front+right, sides); `realistic` for the battery of the
+    /// faults real sensors have (the seven masks, then dead, stuck at 0.5/1.5/4 m, freeze,
+    /// dropout 0.5, intermittent 0.5, noise 0.2, bias −0.25, drift 0.02 and scale 0.7 on
+    /// each sensor and a half-strength motor on each side, each from the reset and from a
+    /// random step). Typed faults: dead:front, stuck:left=0.5, freeze:front,
+    /// noise:front=0.2, dropout:right=0.3, intermittent:front=0.4, bias:front=-0.25,
+    /// drift:left=0.01, scale:front=0.7, motor:left=0.5; each term may end in @STEP,
+    /// @STEP..RECOVERY or @random (dead:front@30, freeze:left@10..40); join terms with +.
     #[arg(long, default_value = "all", value_name = "LIST")]
     pub faults: String,
+    /// Where the fault-tolerant policy's working-sensor flags ξ come from: `detected` (the
+    /// online fault detector, what a robot has) or `oracle` (the simulator's truth, the
+    /// paper's protocol). Default: the configuration's `detection.xi` (`detected`).
+    #[arg(long, value_name = "MODE", value_parser = ["oracle", "detected"])]
+    pub xi: Option<String>,
     /// Episodes per scenario and maze (at most 1,000,000; and the evaluation's estimated
     /// memory at most 2 GiB).
     #[arg(long, default_value_t = 100, value_name = "N", value_parser = u32_in(1, MAX_EVAL_EPISODES))]
@@ -267,6 +278,12 @@ pub struct TrainArgs {
     /// The training preset: `ftnav` (default) or `paper`.
     #[arg(long, value_enum, default_value_t = PresetArg::Ftnav)]
     pub preset: PresetArg,
+    /// Where the policy's working-sensor flags ξ come from in training: `detected` (the
+    /// online fault detector) or `oracle` (the simulator's truth). Default: the preset's
+    /// (`ftnav`: detected; `paper`: oracle), unless the configuration file sets
+    /// `detection.xi`.
+    #[arg(long, value_name = "MODE", value_parser = ["oracle", "detected"])]
+    pub xi: Option<String>,
     /// Generations of the main phase (paper: 1000; at most 10,000,000).
     #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
     pub generations: Option<u64>,

@@ -86,9 +86,28 @@ fn results_json_has_the_documented_keys() {
         "net_displacement_m",
         "mean_return",
         "coverage_map",
+        "xi",
+        "detection",
     ];
     want.sort_unstable();
     assert_eq!(keys, want);
+    // Every entry, held-out ones too, says where ξ came from and how detection went.
+    for e in v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(v["held_out_results"].as_array().unwrap())
+    {
+        assert_eq!(e["xi"], "detected");
+        let d = &e["detection"];
+        for key in [
+            "flagged_fraction",
+            "delay_readings",
+            "false_alarms_per_1000",
+        ] {
+            assert!(d.get(key).is_some(), "detection.{key} in {e}");
+        }
+    }
     assert_eq!(entry["episodes"], 5);
     assert_eq!(entry["coverage_map"].as_array().unwrap().len(), 80 * 40);
     assert_eq!(
@@ -333,4 +352,49 @@ fn impossible_runs_are_bad_input_naming_the_field() {
         "map.toml",
     );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn xi_is_an_option_and_detection_is_measured_in_both_modes() {
+    let mut flagged = Vec::new();
+    for xi in ["oracle", "detected"] {
+        let dir = tmp(&format!("xi-{xi}"));
+        let o = ftnav(&[
+            "eval",
+            "--policy",
+            "fault-tolerant",
+            "--faults",
+            "front,stuck:front=0.5@random",
+            "--episodes",
+            "6",
+            "--xi",
+            xi,
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v = results_without_timing(&dir);
+        let rows = v["results"].as_array().unwrap();
+        assert_eq!(rows.len(), 2);
+        for r in rows {
+            assert_eq!(r["xi"], xi);
+        }
+        // The dead front sensor is flagged in every episode, whichever ξ the policy saw.
+        assert_eq!(rows[0]["detection"]["flagged_fraction"], 1.0);
+        flagged.push(rows[0]["detection"]["delay_readings"]["median"].clone());
+    }
+    assert_eq!(flagged[0], flagged[1]);
+    let dir = tmp("xi-bad");
+    let o = ftnav(&[
+        "eval",
+        "--xi",
+        "told",
+        "--episodes",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--xi"), "{}", stderr(&o));
 }

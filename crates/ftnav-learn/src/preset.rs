@@ -4,7 +4,9 @@
 //! A preset fixes, per architecture, the training settings ([`TrainConfig`]) and the
 //! simulator configuration training runs in ([`SimConfig`], which holds the reward).
 //! Evaluation always uses the default simulator and SPEC §5's reward, whatever preset a
-//! policy was trained with, so the presets are compared on the same footing.
+//! policy was trained with, so the presets are compared on the same footing; only where ξ
+//! comes from follows the preset ([`Preset::xi`]): the paper's protocol tells its policies
+//! which sensors work, ftnav's find out with the online detector.
 //!
 //! - [`Preset::Paper`]: SPEC §5's reward and §7's training settings.
 //! - [`Preset::Ftnav`] (the default): what it changes, and why, is in
@@ -16,6 +18,7 @@ use crate::imitation::ImitationConfig;
 use crate::policy::file::Architecture;
 use crate::policy::reactive::ReactiveParams;
 use crate::train::{FaultSampling, SearchStart, TrainConfig};
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use serde::{Deserialize, Serialize};
@@ -117,14 +120,33 @@ impl Preset {
         }
     }
 
-    /// The simulator configuration training runs in (the reward lives here).
+    /// The simulator configuration training runs in (the reward lives here), and the one
+    /// the preset's policies are evaluated in apart from the reward ([`Preset::eval_config`]).
     pub fn sim_config(self, architecture: Architecture) -> SimConfig {
-        let mut sim = SimConfig::default();
+        let mut sim = self.eval_config();
         if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
             sim.reward.collision_penalty = 400.0;
             sim.reward.new_map_cell_reward = 1.0;
             sim.reward.distance_reward = 25.0;
         }
+        sim
+    }
+
+    /// Where the preset's policies take their working-sensor flags ξ from: the paper's
+    /// protocol tells them (`oracle`); ftnav's policies use the online detector (`detected`),
+    /// in training and in evaluation.
+    pub fn xi(self) -> XiMode {
+        match self {
+            Preset::Paper => XiMode::Oracle,
+            Preset::Ftnav => XiMode::Detected,
+        }
+    }
+
+    /// The simulator configuration the preset's policies are evaluated in: the default
+    /// (SPEC §5's reward) with the preset's [`Preset::xi`].
+    pub fn eval_config(self) -> SimConfig {
+        let mut sim = SimConfig::default();
+        sim.detection.xi = self.xi();
         sim
     }
 
@@ -169,7 +191,9 @@ mod tests {
     fn the_paper_preset_is_the_paper_configuration() {
         for arch in [Architecture::Simple, Architecture::FaultTolerant] {
             assert_eq!(Preset::Paper.train_config(arch), TrainConfig::paper(arch));
-            assert_eq!(Preset::Paper.sim_config(arch), SimConfig::default());
+            let mut paper_sim = SimConfig::default();
+            paper_sim.detection.xi = XiMode::Oracle;
+            assert_eq!(Preset::Paper.sim_config(arch), paper_sim);
         }
     }
 

@@ -5,6 +5,7 @@
 
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
 use ftnav_learn::policy::file::PolicyFile;
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::Mask;
 use std::path::Path;
@@ -12,12 +13,13 @@ use std::sync::Arc;
 
 /// (episodes survived, total steps survived, bits of the summed distance) of a shipped
 /// policy in 20 episodes of the test maze (seed 2019), evaluation seed 2019.
-fn measure(name: &str, mask: Mask) -> (usize, u64, u64) {
+fn measure(name: &str, mask: Mask, xi: XiMode) -> (usize, u64, u64) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../policies")
         .join(format!("{name}.json"));
     let policy = PolicyFile::load(&path).unwrap().policy();
-    let sim = SimConfig::default();
+    let mut sim = SimConfig::default();
+    sim.detection.xi = xi;
     let worlds = [EvalWorld {
         seed: 2019,
         world: Arc::new(sim.world.build(&sim.maze, 2019).unwrap()),
@@ -40,7 +42,7 @@ fn measure(name: &str, mask: Mask) -> (usize, u64, u64) {
     let steps = r.episodes.iter().map(|e| u64::from(e.steps_survived)).sum();
     let distance: f64 = r.episodes.iter().map(|e| e.distance).sum();
     println!(
-        "{name} {mask:?}: ({survived}, {steps}, {:#018x})",
+        "{name} {mask:?} {xi}: ({survived}, {steps}, {:#018x})",
         distance.to_bits()
     );
     (survived, steps, distance.to_bits())
@@ -48,12 +50,18 @@ fn measure(name: &str, mask: Mask) -> (usize, u64, u64) {
 
 #[test]
 fn the_shipped_simple_policy_survives_as_it_did() {
-    assert_eq!(measure("simple", Mask::None), GOLDEN_SIMPLE_NONE);
+    assert_eq!(
+        measure("simple", Mask::None, XiMode::Oracle),
+        GOLDEN_SIMPLE_NONE
+    );
 }
 
 #[test]
 fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() {
-    assert_eq!(measure("fault-tolerant", Mask::Front), GOLDEN_FT_FRONT);
+    assert_eq!(
+        measure("fault-tolerant", Mask::Front, XiMode::Oracle),
+        GOLDEN_FT_FRONT
+    );
 }
 
 /// `policies/simple.json` (the reactive clone, tuned), no faults: 16 of 20 survive, 1076

@@ -67,6 +67,8 @@ fn entry(policy: &str, fault: &str, counts: Vec<u64>, survival: f64) -> ResultEn
     ResultEntry {
         policy: policy.to_owned(),
         fault: fault.to_owned(),
+        xi: Default::default(),
+        detection: Default::default(),
         episodes,
         maze_seeds: vec![1],
         survival_rate: survival,

@@ -3,7 +3,8 @@
 //! `ftnav.evaluate`), and `episodes.csv`.
 
 use crate::stats::{histogram, mean, median, summarize, wilson_interval};
-use ftnav_learn::eval::{EpisodeRecord, EvalProtocol, EvalWorld, ScenarioResult};
+use ftnav_learn::eval::{DetectionSummary, EpisodeRecord, EvalProtocol, EvalWorld, ScenarioResult};
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::{Deserialize, Serialize};
@@ -157,6 +158,12 @@ pub struct ResultEntry {
     pub policy: String,
     /// The fault scenario's name.
     pub fault: String,
+    /// Where the policy's working-sensor flags ξ came from (`oracle` or `detected`).
+    #[serde(default)]
+    pub xi: XiMode,
+    /// How the online fault detector did (computed in both modes).
+    #[serde(default)]
+    pub detection: DetectionSummary,
     /// Number of episodes.
     pub episodes: usize,
     /// Seeds of the mazes the episodes ran in.
@@ -209,6 +216,8 @@ pub fn summarize_scenario(r: &ScenarioResult) -> ResultEntry {
     ResultEntry {
         policy: r.policy.clone(),
         fault: r.scenario.name.clone(),
+        xi: r.xi,
+        detection: r.detection(),
         episodes: eps.len(),
         maze_seeds,
         survival_rate: if n == 0 {

@@ -8,6 +8,7 @@
 //! a `validate` method that returns a [`ConfigError`] naming the offending field and the
 //! allowed range. [`crate::env`] re-exports [`SimConfig`] and [`EpisodeConfig`].
 
+use crate::detect::DetectionConfig;
 use crate::env::EnvError;
 use crate::files::InputError;
 use crate::reward::RewardConfig;
@@ -236,6 +237,10 @@ pub struct SimConfig {
     pub episode: EpisodeConfig,
     /// Reward and coverage grids.
     pub reward: RewardConfig,
+    /// Where the policy's working-sensor flags ξ come from, and the online detector.
+    /// Default: the detector's ξ̂ (the paper's protocol, the simulator's truth, is
+    /// `xi = "oracle"`, which the `paper` training preset sets).
+    pub detection: DetectionConfig,
 }
 
 impl SimConfig {
@@ -245,7 +250,8 @@ impl SimConfig {
         self.robot.validate().map_err(|e| e.within("robot"))?;
         self.sensors.validate().map_err(|e| e.within("sensors"))?;
         self.episode.validate().map_err(|e| e.within("episode"))?;
-        self.reward.validate().map_err(|e| e.within("reward"))
+        self.reward.validate().map_err(|e| e.within("reward"))?;
+        self.detection.validate().map_err(|e| e.within("detection"))
     }
 
     /// Checks that episodes can run at all, beyond [`SimConfig::validate`]: the world can be

@@ -12,7 +12,8 @@
 //! | [`collision`] | exact swept-circle tests of the robot footprint along lines and arcs |
 //! | [`sensor`] | exact ultrasonic cone ranges and the beam noise model |
 //! | [`robot`] | differential-drive kinematics, motor lag and noise, encoders, compass |
-//! | [`faults`] | sensor and motor faults, and the named working-sensor masks |
+//! | [`faults`] | sensor and motor faults with their timing, and the named working-sensor masks |
+//! | [`detect`] | the online fault detector (ξ̂) and where the policy's ξ comes from |
 //! | [`coverage`] | coverage grids updated along the robot's path |
 //! | [`env`](mod@env) | the task environment (`reset` / `step`, the episode loop) |
 //! | [`reward`] | the reward of a policy step (SPEC §5) and its optional shaping terms |
@@ -27,6 +28,7 @@
 pub mod collision;
 pub mod config;
 pub mod coverage;
+pub mod detect;
 pub mod env;
 pub mod faults;
 pub mod files;

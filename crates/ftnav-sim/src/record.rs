@@ -40,8 +40,14 @@ pub struct MoveRecord {
     pub readings: [f64; 3],
     /// True ranges in metres (right, front, left).
     pub true_ranges: [f64; 3],
-    /// Working-sensor mask ξ (right, front, left).
+    /// Working-sensor mask ξ the policy saw (right, front, left).
     pub working: [bool; 3],
+    /// The online detector's ξ̂ (`true` = trusted).
+    #[serde(default = "all_true")]
+    pub detected: [bool; 3],
+    /// The true ξ: `false` where an untrustworthy fault acted.
+    #[serde(default = "all_true")]
+    pub true_working: [bool; 3],
     /// Cells of the reward grid visited so far (Σλ).
     pub coverage_cells: u32,
     /// Whether the move ended in a collision.
@@ -126,4 +132,8 @@ mod tests {
             assert!((x - want).abs() < 1e-12, "{x} vs {want}");
         }
     }
+}
+
+fn all_true() -> [bool; 3] {
+    [true; 3]
 }

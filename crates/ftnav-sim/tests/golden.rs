@@ -21,14 +21,14 @@ fn the_reference_episode_ends_at_the_same_pose_bit_for_bit() {
     assert_eq!(s.episode_return.to_bits(), GOLDEN_RETURN);
 }
 
-/// A faulty episode in the test maze: the front sensor dead from step 10 and a weak left
-/// motor, under a rule that turns away from walls ahead (until the sensor dies).
+/// A faulty episode in the test maze: the front sensor dead and the left motor weak, both
+/// from step 10, under a rule that turns away from walls ahead (until the sensor dies).
 #[test]
 fn a_faulty_episode_in_the_test_maze_ends_the_same() {
     let mut env = reference_env();
     let opts = ResetOptions {
         maze_seed: Some(2019),
-        faults: FaultSpec::parse("dead:front@10+motor:left=0.5").unwrap(),
+        faults: FaultSpec::parse("dead:front@10+motor:left=0.5@10").unwrap(),
         ..ResetOptions::from_seed(11)
     };
     let mut readings = Vec::new();

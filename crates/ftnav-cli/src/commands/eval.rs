@@ -12,6 +12,7 @@ use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::results::{
     episodes_csv, EvalConfigRecord, EvalResultsFile, EvalSeeds, ResultEntry, Timing,
 };
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::Serialize;
@@ -20,8 +21,10 @@ use std::time::Instant;
 
 /// Parses `--faults`.
 pub fn parse_faults(list: &str) -> CliResult<Vec<FaultScenario>> {
-    if list.trim() == "all" {
-        return Ok(FaultScenario::paper_masks());
+    match list.trim() {
+        "all" => return Ok(FaultScenario::paper_masks()),
+        "realistic" => return Ok(FaultScenario::realistic_battery()),
+        _ => {}
     }
     list.split(',')
         .map(|name| FaultScenario::parse(name).map_err(|e| input(format!("--faults: {e}"))))
@@ -135,7 +138,10 @@ fn check_eval_memory(
 pub fn run(args: &EvalArgs) -> CliResult {
     let policies = resolve_policies(&args.policy)?;
     let scenarios = parse_faults(&args.faults)?;
-    let sim = load_sim_config(args.config.as_deref())?;
+    let mut sim = load_sim_config(args.config.as_deref())?;
+    if let Some(xi) = args.xi.as_deref().and_then(XiMode::parse) {
+        sim.detection.xi = xi;
+    }
     check_runnable(&sim)?;
     let protocol = EvalProtocol {
         episodes: args.episodes,
@@ -208,21 +214,31 @@ pub fn run(args: &EvalArgs) -> CliResult {
 }
 
 fn print_table(rows: &[ResultEntry], title: &str) {
-    eprintln!("{title}:");
     eprintln!(
-        "  {:<16} {:<14} {:>9} {:>15} {:>11} {:>9}",
-        "policy", "fault", "survival", "95% CI", "median m", "cells"
+        "{title} (ξ: {}):",
+        rows.first().map_or("-", |r| r.xi.name())
     );
+    eprintln!(
+        "  {:<16} {:<22} {:>9} {:>15} {:>9} {:>6} {:>8} {:>6} {:>7}",
+        "policy", "fault", "survival", "95% CI", "median m", "cells", "flagged", "delay", "FA/1k"
+    );
+    let opt =
+        |v: Option<f64>, scale: f64| v.map_or("-".to_string(), |v| format!("{:.0}", scale * v));
     for r in rows {
+        let d = &r.detection;
         eprintln!(
-            "  {:<16} {:<14} {:>8.0}% {:>6.0}%–{:>5.0}% {:>11.2} {:>9.1}",
+            "  {:<16} {:<22} {:>8.0}% {:>6.0}%–{:>5.0}% {:>9.2} {:>6.1} {:>7}% {:>6} {:>7}",
             r.policy,
             r.fault,
             100.0 * r.survival_rate,
             100.0 * r.survival_ci95[0],
             100.0 * r.survival_ci95[1],
             r.distance_m.median,
-            r.coverage_cells.mean
+            r.coverage_cells.mean,
+            opt(d.flagged_fraction, 100.0),
+            opt(d.delay_readings.map(|x| x.median), 1.0),
+            d.false_alarms_per_1000
+                .map_or("-".to_string(), |v| format!("{v:.2}")),
         );
     }
 }

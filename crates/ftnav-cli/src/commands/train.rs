@@ -68,7 +68,14 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
         }
     };
     let preset = args.preset.preset();
-    let sim = load_sim_config_over(args.config.as_deref(), preset.sim_config(arch))?;
+    let mut sim = load_sim_config_over(args.config.as_deref(), preset.sim_config(arch))?;
+    if let Some(xi) = args
+        .xi
+        .as_deref()
+        .and_then(ftnav_sim::detect::XiMode::parse)
+    {
+        sim.detection.xi = xi;
+    }
     let mut cfg = preset.train_config(arch);
     cfg.seed = args.seed;
     if let Some(n) = args.generations {

@@ -17,6 +17,7 @@ use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::{BuiltIn, Named, Policy};
 use ftnav_learn::preset::Preset;
 use ftnav_learn::train::{GenerationRecord, TrainConfig};
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, Mask};
 use ftnav_sim::reward::RewardConfig;
@@ -37,6 +38,16 @@ pub enum PolicyKey {
 }
 
 impl PolicyKey {
+    /// Where the policy's ξ comes from in the study: its preset's ([`Preset::xi`]); the
+    /// hand-written policies, which do not read ξ, run with the detector (the default),
+    /// which only decides which readings reach them as the maximum range.
+    pub fn xi(self) -> XiMode {
+        match self {
+            PolicyKey::BuiltIn(_) => XiMode::default(),
+            PolicyKey::Learned(p, _) => p.xi(),
+        }
+    }
+
     /// Its name in results (`braitenberg`, `simple`, `paper-fault-tolerant`, ...).
     pub fn name(self) -> &'static str {
         match self {
@@ -158,6 +169,8 @@ pub struct Reproduction {
     pub data: ReproduceData,
     /// The paper's protocol in the test maze, by (policy, mask).
     pub test: Measurements,
+    /// The `realistic` fault battery in the test maze, by (policy, scenario).
+    pub realistic: Measurements,
     /// The arena runs.
     pub transfer: Vec<ArenaRun>,
     /// The test maze.
@@ -166,6 +179,35 @@ pub struct Reproduction {
     pub transfer_steps: u32,
     /// Seconds of one step of the policies of the arena runs.
     pub transfer_step_seconds: f64,
+}
+
+/// Evaluates every (policy, scenario) like [`Host::evaluate`], each policy with its own ξ
+/// ([`PolicyKey::xi`]) in `sim`: consecutive policies of one mode are evaluated together.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_in_modes<H: Host>(
+    host: &mut H,
+    keys: &[PolicyKey],
+    policies: &[Box<dyn Policy>],
+    scenarios: &[FaultScenario],
+    sim: &SimConfig,
+    protocol: &EvalProtocol,
+    worlds: &[EvalWorld],
+) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), H::Error> {
+    let (mut test, mut held) = (Vec::new(), Vec::new());
+    let mut start = 0;
+    while start < keys.len() {
+        let xi = keys[start].xi();
+        let end = (start..keys.len())
+            .find(|&k| keys[k].xi() != xi)
+            .unwrap_or(keys.len());
+        let mut in_mode = sim.clone();
+        in_mode.detection.xi = xi;
+        let (t, h) = host.evaluate(&policies[start..end], scenarios, &in_mode, protocol, worlds)?;
+        test.extend(t);
+        held.extend(h);
+        start = end;
+    }
+    Ok((test, held))
 }
 
 /// Builds the evaluation mazes of `sim`: the test maze (`maze_seed`), then `held_out` more.
@@ -282,6 +324,7 @@ fn transfer<H: Host>(
 /// The robustness study: every policy against every fault type, then the noise sweep.
 fn robustness<H: Host>(
     study: &Study,
+    keys: &[PolicyKey],
     policies: &[Box<dyn Policy>],
     test_world: &[EvalWorld],
     host: &mut H,
@@ -289,18 +332,71 @@ fn robustness<H: Host>(
     let protocol = protocol(study.settings.robustness_episodes, study.settings.seed);
     let sim = SimConfig::default();
     let scenarios = study.robustness_scenarios();
-    let (faults, _) = host.evaluate(policies, &scenarios, &sim, &protocol, test_world)?;
+    let (faults, _) = evaluate_in_modes(
+        host, keys, policies, &scenarios, &sim, &protocol, test_world,
+    )?;
     let mut noise = Vec::new();
     for &rate in &NOISE_LEVELS {
         let noisy = Study::noisy_sim(rate);
         let healthy = [FaultScenario::healthy()];
-        let (r, _) = host.evaluate(policies, &healthy, &noisy, &protocol, test_world)?;
+        let (r, _) = evaluate_in_modes(
+            host, keys, policies, &healthy, &noisy, &protocol, test_world,
+        )?;
         noise.push(NoiseLevel {
             outlier_rate: rate,
             results: r.iter().map(summarize_scenario).collect(),
         });
     }
     Ok((faults.iter().map(summarize_scenario).collect(), noise))
+}
+
+/// The policies whose preset detects ξ, evaluated in the seven masks once more with ξ
+/// told (the paper's protocol), for the side-by-side comparison: test and held-out mazes.
+fn told_fault_tolerant<H: Host>(
+    study: &Study,
+    set: &LearnedSet,
+    masks: &[FaultScenario],
+    worlds: &[EvalWorld],
+    host: &mut H,
+) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), H::Error> {
+    let policies: Vec<Box<dyn Policy>> = study
+        .presets
+        .iter()
+        .filter(|p| p.xi() == XiMode::Detected)
+        .map(|&p| set.policy(PolicyKey::Learned(p, Architecture::FaultTolerant)))
+        .collect();
+    if policies.is_empty() {
+        return Ok((Vec::new(), Vec::new()));
+    }
+    let mut sim = SimConfig::default();
+    sim.detection.xi = XiMode::Oracle;
+    let s = &study.settings;
+    host.evaluate(
+        &policies,
+        masks,
+        &sim,
+        &protocol(s.episodes, s.seed),
+        worlds,
+    )
+}
+
+/// The `realistic` battery: every policy, in the test maze, with its own ξ.
+fn realistic<H: Host>(
+    study: &Study,
+    keys: &[PolicyKey],
+    policies: &[Box<dyn Policy>],
+    test_world: &[EvalWorld],
+    host: &mut H,
+) -> Result<Measurements, H::Error> {
+    let s = &study.settings;
+    let protocol = EvalProtocol {
+        trajectories: 0,
+        ..protocol(s.robustness_episodes, s.seed)
+    };
+    let battery = FaultScenario::realistic_battery();
+    let sim = SimConfig::default();
+    let (r, _) = evaluate_in_modes(host, keys, policies, &battery, &sim, &protocol, test_world)?;
+    Ok(Measurements::new(keys, battery.len(), r))
 }
 
 /// The statistical comparisons of the study's pairs in the test maze.
@@ -413,7 +509,9 @@ pub fn run<H: Host>(
         }
     })?;
     let masks = FaultScenario::paper_masks();
-    let (test, held) = host.evaluate(
+    let (test, held) = evaluate_in_modes(
+        host,
+        &keys,
         &policies,
         &masks,
         &sim,
@@ -421,8 +519,10 @@ pub fn run<H: Host>(
         &worlds,
     )?;
     let test = Measurements::new(&keys, masks.len(), test);
+    let (told, told_held) = told_fault_tolerant(study, &set, &masks, &worlds, host)?;
     let (transfer, transfer_steps, transfer_step_seconds) = transfer(study, &set, host)?;
-    let (robustness, noise) = robustness(study, &policies, &worlds[..1], host)?;
+    let (robustness, noise) = robustness(study, &keys, &policies, &worlds[..1], host)?;
+    let realistic = realistic(study, &keys, &policies, &worlds[..1], host)?;
 
     let threads = host.threads();
     let (sources, training) = provenance(&set);
@@ -435,6 +535,9 @@ pub fn run<H: Host>(
         policies: sources,
         results: test.entries(),
         held_out_results: held.iter().map(summarize_scenario).collect(),
+        told_results: told.iter().map(summarize_scenario).collect(),
+        told_held_out_results: told_held.iter().map(summarize_scenario).collect(),
+        realistic: realistic.entries(),
         transfer: transfer.iter().map(|r| r.measured.entry.clone()).collect(),
         robustness,
         noise,
@@ -447,6 +550,7 @@ pub fn run<H: Host>(
     Ok(Reproduction {
         data,
         test,
+        realistic,
         transfer,
         test_world: worlds[0].clone(),
         transfer_steps,

@@ -29,6 +29,8 @@ pub fn entry(policy: &str, fault: &str, counts: Vec<u64>, survival: f64) -> Resu
     ResultEntry {
         policy: policy.to_owned(),
         fault: fault.to_owned(),
+        xi: Default::default(),
+        detection: Default::default(),
         episodes,
         maze_seeds: vec![1],
         survival_rate: survival,

@@ -8,7 +8,8 @@
 //!    value absolute);
 //! 3. `M` each, one column after another: end sample (one past the move's last pose), left
 //!    and right command, flags (bits 0–1 kind: 0 start, 1 perception, 2 policy step; bit 2
-//!    collided; bits 3–5 the working mask right, front, left), seconds moved
+//!    collided; bits 3–5 the working mask ξ the policy saw, right, front, left; bits 6–8
+//!    the true ξ, the same order), seconds moved
 //!    (milliseconds), reward (thousandths), Σλ, the three readings and the three true
 //!    ranges (millimetres);
 //! 4. `C`: the move after which each reward-grid cell was first visited, −1 if never.
@@ -89,6 +90,11 @@ pub fn encode_episode(log: &MoveLog) -> String {
                     f |= 1 << (3 + i);
                 }
             }
+            for (i, &w) in r.true_working.iter().enumerate() {
+                if w {
+                    f |= 1 << (6 + i);
+                }
+            }
             f
         },
         |r| q(r.seconds, 1e-3),
@@ -121,8 +127,10 @@ pub struct DecodedMove {
     pub command: [i32; 2],
     /// Ended in a collision.
     pub collided: bool,
-    /// Working mask (right, front, left).
+    /// Working mask ξ the policy saw (right, front, left): the truth or the detector's ξ̂.
     pub working: [bool; 3],
+    /// The true ξ (right, front, left).
+    pub true_working: [bool; 3],
     /// Seconds moved.
     pub seconds: f64,
     /// Reward.
@@ -204,6 +212,7 @@ pub fn decode_episode(text: &str) -> Result<DecodedEpisode, ReplayError> {
             command: [col(1, i), col(2, i)],
             collided: flags & 4 != 0,
             working: [0, 1, 2].map(|b| flags & (1 << (3 + b)) != 0),
+            true_working: [0, 1, 2].map(|b| flags & (1 << (6 + b)) != 0),
             seconds: f64::from(col(4, i)) * 1e-3,
             reward: f64::from(col(5, i)) * 1e-3,
             coverage_cells: col(6, i).max(0) as u32,

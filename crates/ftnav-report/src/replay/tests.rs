@@ -51,6 +51,7 @@ fn an_episode_round_trips_through_the_codec_within_its_quantisation() {
             assert!(dt.abs() < 1e-3, "heading {} vs {}", a.pose[2], b.pose.theta);
             assert_eq!(a.command, b.command);
             assert_eq!(a.working, b.working);
+            assert_eq!(a.true_working, b.true_working);
             assert_eq!(a.collided, b.collided);
             assert_eq!(a.coverage_cells, b.coverage_cells);
             for i in 0..3 {
@@ -58,9 +59,14 @@ fn an_episode_round_trips_through_the_codec_within_its_quantisation() {
                 assert!((a.true_ranges[i] - b.true_ranges[i]).abs() <= 5e-4);
             }
         }
-        // The front sensor is dead: it reads the maximum range; ξ says so.
+        // The front sensor is dead: it reads the maximum range; the truth says so from the
+        // start, the detector from its third reading on (the start's reading is the first).
         assert!(d
             .moves
+            .iter()
+            .all(|m| !m.true_working[1] && m.true_working[0] && m.true_working[2]));
+        assert!(d.moves[..2].iter().all(|m| m.working[1]));
+        assert!(d.moves[2..]
             .iter()
             .all(|m| !m.working[1] && m.working[0] && m.working[2]));
         assert!(d.moves.iter().all(|m| (m.readings[1] - 4.0).abs() < 1e-9));

@@ -106,6 +106,16 @@ pub struct ReproduceData {
     pub results: Vec<ResultEntry>,
     /// The same in the held-out mazes.
     pub held_out_results: Vec<ResultEntry>,
+    /// The fault-tolerant policies that detect ξ, in the seven masks with ξ told instead
+    /// (the test maze), for the side-by-side comparison with `results`.
+    #[serde(default)]
+    pub told_results: Vec<ResultEntry>,
+    /// The same in the held-out mazes.
+    #[serde(default)]
+    pub told_held_out_results: Vec<ResultEntry>,
+    /// Every policy against the `realistic` fault battery (the test maze).
+    #[serde(default)]
+    pub realistic: Vec<ResultEntry>,
     /// The arena runs (empty arena, then with the obstacle).
     pub transfer: Vec<ResultEntry>,
     /// Every policy against every fault type.

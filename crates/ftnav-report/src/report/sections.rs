@@ -16,7 +16,7 @@ use crate::results::ResultEntry;
 use ftnav_learn::eval::ScenarioResult;
 use ftnav_learn::policy::reactive::ReactiveParams;
 use ftnav_learn::policy::BuiltIn;
-use ftnav_sim::faults::{FaultScenario, SensorFault, SENSOR_NAMES};
+use ftnav_sim::faults::{FaultScenario, FaultTiming, Onset, SensorFault, SENSOR_NAMES};
 use ftnav_sim::world::arena::{ARENA_HEIGHT, ARENA_WIDTH, OBSTACLE_GAP, OBSTACLE_SIDE};
 use std::path::Path;
 
@@ -478,16 +478,27 @@ fn fault_types(scenarios: &[FaultScenario]) -> (Vec<String>, &'static str, Vec<S
     for sc in scenarios {
         let spec = &sc.spec;
         for (i, f) in spec.sensors.iter().enumerate() {
-            let text = match *f {
+            let what = match *f {
                 SensorFault::None => continue,
-                SensorFault::Dead if spec.onset_step > 0 => {
-                    format!("death at step {}", spec.onset_step)
-                }
                 SensorFault::Dead => "dead".to_string(),
                 SensorFault::Stuck { value } => format!("stuck at {} m", metres(value)),
+                SensorFault::Freeze => "frozen".to_string(),
                 SensorFault::Noise { sigma } => format!("extra noise σ = {} m", metres(sigma)),
                 SensorFault::Dropout { probability } => format!("{} dropouts", pct(probability)),
+                SensorFault::Intermittent { fraction } => {
+                    format!("intermittent ({} of readings lost)", pct(fraction))
+                }
                 SensorFault::Bias { offset } => format!("a {} m bias", metres(offset)),
+                SensorFault::Drift { rate } => format!("a drift of {} m per step", metres(rate)),
+                SensorFault::Scale { factor } => format!("reading {factor} × the range"),
+            };
+            let timing = spec.sensor_timing[i];
+            let text = match (*f, timing.onset) {
+                (SensorFault::Dead, Onset::Step(k)) if k > 0 && timing.recovery.is_none() => {
+                    format!("death at step {k}")
+                }
+                _ if timing == FaultTiming::ALWAYS => what,
+                _ => format!("{what} ({})", timing.describe()),
             };
             sensor = SENSOR_NAMES[i];
             sensor_faults.push(text);

@@ -2,6 +2,8 @@
 //! and evaluation) and its summary ([`EpisodeSummary`]).
 
 use super::{Env, EnvError, Observation, ResetOptions, Step};
+use crate::detect::SensorDetection;
+use crate::faults::N_SENSORS;
 use crate::robot::WheelCommand;
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +26,9 @@ pub struct EpisodeSummary {
     pub net_displacement: f64,
     /// Simulated seconds.
     pub elapsed: f64,
+    /// How each sensor's online fault detection went (right, front, left).
+    #[serde(default)]
+    pub detection: [SensorDetection; N_SENSORS],
 }
 
 impl Env {
@@ -76,6 +81,7 @@ impl Env {
             map_cells: self.map_cells(),
             net_displacement: (self.state.pose.position() - self.start.position()).norm(),
             elapsed: self.elapsed,
+            detection: self.detection,
         }
     }
 }

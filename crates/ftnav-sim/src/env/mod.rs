@@ -21,7 +21,8 @@ use crate::collision::first_contact;
 use crate::config::ConfigError;
 pub use crate::config::{EpisodeConfig, SimConfig};
 use crate::coverage::CoverageGrid;
-use crate::faults::FaultSpec;
+use crate::detect::{to_mm, FaultDetector, SensorDetection, XiMode};
+use crate::faults::{FaultSpec, FaultState, N_SENSORS};
 use crate::geom::Pose;
 use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
@@ -48,6 +49,7 @@ mod tags {
     pub const SENSOR: u64 = 4;
     pub const COMPASS: u64 = 5;
     pub const FAULT: u64 = 6;
+    pub const ONSET: u64 = 7;
 }
 
 /// Errors of the environment.
@@ -108,7 +110,9 @@ pub struct Observation {
     pub encoders: [i32; 2],
     /// Compass heading, radians in (−π, π].
     pub compass: f64,
-    /// Working-sensor mask ξ (right, front, left): false for a dead sensor.
+    /// Working-sensor mask ξ (right, front, left): false for a sensor not to trust — the
+    /// simulator's truth or the online detector's ξ̂, as [`crate::detect::XiMode`] says. A
+    /// sensor not trusted reads the maximum range (o = 1) here.
     pub working: [bool; 3],
 }
 
@@ -129,6 +133,10 @@ pub struct Info {
     pub readings: [f64; 3],
     /// True ranges in metres (right, front, left).
     pub true_ranges: [f64; 3],
+    /// The online detector's ξ̂ at this reading (`true` = trusted).
+    pub detected: [bool; 3],
+    /// The true ξ at this reading: `false` where an untrustworthy fault acts.
+    pub true_working: [bool; 3],
     /// Whether this move ended in a collision.
     pub collided: bool,
 }
@@ -199,7 +207,9 @@ pub struct Env {
     rig: SensorRig,
     scratch: QueryScratch,
     state: RobotState,
-    faults: FaultSpec,
+    faults: FaultState,
+    detector: FaultDetector,
+    detection: [SensorDetection; N_SENSORS],
     streams: Streams,
     step: u32,
     survived: u32,
@@ -244,7 +254,9 @@ impl Env {
             rig: SensorRig::new(&cfg.sensors, cfg.robot.radius),
             scratch: QueryScratch::new(),
             state: RobotState::default(),
-            faults: FaultSpec::healthy(),
+            faults: FaultState::default(),
+            detector: FaultDetector::new(cfg.detection.detector, cfg.sensors.max_range),
+            detection: [SensorDetection::default(); N_SENSORS],
             streams: Streams::new(0),
             step: 0,
             survived: 0,
@@ -370,7 +382,27 @@ impl Env {
 
     /// The faults of the current episode.
     pub fn faults(&self) -> &FaultSpec {
+        self.faults.spec()
+    }
+
+    /// The faults of the current episode as they act (their onsets resolved).
+    pub fn fault_state(&self) -> &FaultState {
         &self.faults
+    }
+
+    /// The true ξ now: `false` for a sensor an untrustworthy fault acts on.
+    pub fn true_working(&self) -> [bool; N_SENSORS] {
+        self.faults.working_at(self.step)
+    }
+
+    /// The online detector's ξ̂ after the latest reading (`true` = trusted).
+    pub fn detected(&self) -> [bool; N_SENSORS] {
+        self.detector.trusted()
+    }
+
+    /// How each sensor's detection has gone in the current episode.
+    pub fn detection(&self) -> &[SensorDetection; N_SENSORS] {
+        &self.detection
     }
 
     /// Policy steps completed in this episode.
@@ -421,7 +453,14 @@ impl Env {
             pose,
             wheel_speeds: [0.0, 0.0],
         };
-        self.faults = opts.faults.clone();
+        let mut onset_rng = SimRng::seed_from_u64(derive_seed(opts.seed, &[tags::ONSET]));
+        self.faults = FaultState::new(
+            opts.faults.clone(),
+            self.cfg.episode.max_steps,
+            &mut onset_rng,
+        );
+        self.detector.reset();
+        self.detection = [SensorDetection::default(); N_SENSORS];
         self.streams = Streams::new(opts.seed);
         self.step = 0;
         self.survived = 0;
@@ -447,7 +486,7 @@ impl Env {
         self.farthest = 0.0;
         self.tally = StepTally::begin(self.progress());
         self.last_ranges = [0.0; 3];
-        let (observation, info) = self.observe([0, 0], false, true);
+        let (observation, info) = self.observe([0, 0], 0.0, [0, 0], false, true);
         self.last = Step {
             observation,
             reward: 0.0,
@@ -503,7 +542,13 @@ impl Env {
         } else {
             0.0
         };
-        let (observation, info) = self.observe(moved.encoders, moved.collided, false);
+        let (observation, info) = self.observe(
+            [cmd.left, cmd.right],
+            seconds,
+            moved.encoders,
+            moved.collided,
+            false,
+        );
         let truncated = policy_step && !moved.collided && self.step >= self.cfg.episode.max_steps;
         self.done = moved.collided || truncated;
         self.last = Step {
@@ -540,6 +585,8 @@ impl Env {
             readings: s.info.readings,
             true_ranges: s.info.true_ranges,
             working: s.observation.working,
+            detected: s.info.detected,
+            true_working: s.info.true_working,
             coverage_cells: s.info.coverage_cells,
             collided: s.info.collided,
             samples_end: 0,
@@ -550,12 +597,7 @@ impl Env {
     /// Moves the robot for `seconds` with `cmd`. Updates the pose, wheel speeds, distance
     /// and coverage; returns whether it collided and what the encoders measured.
     fn advance(&mut self, cmd: WheelCommand, seconds: f64) -> Moved {
-        let active = self.faults.active_at(self.step);
-        let gains = if active {
-            self.faults.motor_gains
-        } else {
-            [1.0, 1.0]
-        };
+        let gains = self.faults.motor_gains_at(self.step);
         let robot = &self.cfg.robot;
         let plan = MovePlan::new(robot, cmd, gains, seconds, &mut self.streams.motion);
         let world = &*self.world;
@@ -629,30 +671,61 @@ impl Env {
         }
     }
 
-    /// Reads the sensors and compass at the current pose.
-    fn observe(&mut self, encoders: [i32; 2], collided: bool, first: bool) -> (Observation, Info) {
+    /// Reads the sensors and compass at the current pose, after `command` was held for
+    /// `held_seconds`: the faults act on the readings, the detector takes them, and the
+    /// readings of the sensors not trusted (by the truth or by ξ̂, as configured) reach the
+    /// policy as the maximum range.
+    fn observe(
+        &mut self,
+        command: [i32; 2],
+        held_seconds: f64,
+        encoders: [i32; 2],
+        collided: bool,
+        first: bool,
+    ) -> (Observation, Info) {
         let sensors = &self.cfg.sensors;
         let max = sensors.max_range;
         let pose = self.state.pose;
+        let step = self.step;
         let truth = self.rig.true_ranges(&self.world, &pose, &mut self.scratch);
-        let active = self.faults.active_at(self.step);
-        let mut readings = [0.0; 3];
-        let mut ranges = [0.0; 3];
-        let mut deltas = [0.0; 3];
-        for i in 0..3 {
-            let mut r = sensors
+        let mut readings = [0.0; N_SENSORS];
+        for (i, r) in readings.iter_mut().enumerate() {
+            let clean = sensors
                 .noise
                 .sample(truth[i], max, &mut self.streams.sensor);
-            if active {
-                r = self.faults.sensors[i].apply(r, max, &mut self.streams.fault);
+            *r = self
+                .faults
+                .apply(i, step, clean, max, &mut self.streams.fault);
+        }
+        let held_ms = (held_seconds * 1000.0)
+            .round()
+            .clamp(0.0, f64::from(u32::MAX)) as u32;
+        let detected = self.detector.update(readings.map(to_mm), command, held_ms);
+        let true_working = self.faults.working_at(step);
+        for (i, d) in self.detection.iter_mut().enumerate() {
+            d.readings += 1;
+            d.flagged += u32::from(!detected[i]);
+            if !true_working[i] {
+                d.onset_step.get_or_insert(step);
+                if d.flag_delay.is_none() && !detected[i] {
+                    d.flag_delay = Some(d.faulty_readings);
+                }
+                d.faulty_readings += 1;
             }
-            readings[i] = r;
-            ranges[i] = r / max;
-            deltas[i] = if first {
-                0.0
-            } else {
-                ranges[i] - self.last_ranges[i]
-            };
+        }
+        let working = match self.cfg.detection.xi {
+            XiMode::Oracle => true_working,
+            XiMode::Detected => detected,
+        };
+        let mut ranges = [1.0; N_SENSORS];
+        let mut deltas = [0.0; N_SENSORS];
+        for i in 0..N_SENSORS {
+            if working[i] {
+                ranges[i] = readings[i] / max;
+            }
+            if !first {
+                deltas[i] = ranges[i] - self.last_ranges[i];
+            }
         }
         self.last_ranges = ranges;
         let compass = self
@@ -665,16 +738,18 @@ impl Env {
             range_deltas: deltas,
             encoders,
             compass,
-            working: self.faults.working_at(self.step),
+            working,
         };
         let info = Info {
             pose,
-            step: self.step,
+            step,
             elapsed: self.elapsed,
             distance: self.distance,
             coverage_cells: self.coverage.visited_cells(),
             readings,
             true_ranges: truth,
+            detected,
+            true_working,
             collided,
         };
         (observation, info)

@@ -77,6 +77,7 @@
         end: col(0, i), command: [col(1, i), col(2, i)], kind: flags & 3,
         collided: (flags & 4) !== 0,
         working: [(flags & 8) !== 0, (flags & 16) !== 0, (flags & 32) !== 0],
+        trueWorking: [(flags & 64) !== 0, (flags & 128) !== 0, (flags & 256) !== 0],
         seconds: col(4, i) * 1e-3, reward: col(5, i) * 1e-3, cells: col(6, i),
         readings: [col(7, i) * 1e-3, col(8, i) * 1e-3, col(9, i) * 1e-3],
         truth: [col(10, i) * 1e-3, col(11, i) * 1e-3, col(12, i) * 1e-3]
@@ -195,7 +196,9 @@
       var working = mv.working[s];
       var reading = Math.min(mv.readings[s], robot.max_range), truth = Math.min(mv.truth[s], robot.max_range);
       var cls = 'rp-cone';
-      if (!working) { cls += ' dead'; } else if (Math.abs(reading - truth) > 0.02) { cls += ' noisy'; }
+      var faulty = !mv.trueWorking[s];
+      if (!working) { cls += ' dead'; } else if (faulty) { cls += ' missed'; } else if (Math.abs(reading - truth) > 0.02) { cls += ' noisy'; }
+      if (working !== !faulty) { cls += ' disagree'; }
       // A dead sensor reads the maximum range: drawn as a short dashed outline instead.
       var shown = working ? reading : Math.min(DEAD_CONE_LENGTH, robot.max_range);
       el('polygon', { 'class': cls, points: wedge(ax, ay, dir, robot.half_angle, shown), 'stroke-width': 0.008, 'data-sensor': SENSOR_NAMES[s] }, ui.cones);
@@ -242,7 +245,9 @@
       ui.status.appendChild(badge);
     }
     ui.readings.textContent = SENSOR_NAMES.map(function (name, i) {
-      return name + ': ' + (mv.working[i] ? '' : 'dead, ') + 'reads ' + mv.readings[i].toFixed(2) + ' m (true ' + mv.truth[i].toFixed(2) + ' m)';
+      var flag = mv.working[i] ? '' : 'not trusted, ';
+      var fault = mv.trueWorking[i] ? (mv.working[i] ? '' : 'healthy in truth, ') : (mv.working[i] ? 'faulty in truth (not flagged), ' : 'faulty in truth, ');
+      return name + ': ' + flag + fault + 'reads ' + mv.readings[i].toFixed(2) + ' m (true ' + mv.truth[i].toFixed(2) + ' m)';
     }).join(' · ');
   }
 

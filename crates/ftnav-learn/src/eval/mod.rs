@@ -6,10 +6,15 @@
 //! noise, whatever the policy and the fault scenario: every policy and scenario meets the
 //! same starts (common random numbers), so comparisons are paired and fair.
 
+mod detection;
+
+pub use detection::{DelayReadings, DetectionSummary, MIN_STEPS_PAST_ONSET};
+
 use crate::policy::Policy;
 use ftnav_sim::coverage::CoverageGrid;
+use ftnav_sim::detect::{SensorDetection, XiMode};
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
-use ftnav_sim::faults::FaultScenario;
+use ftnav_sim::faults::{FaultScenario, N_SENSORS};
 use ftnav_sim::geom::Pose;
 use ftnav_sim::record::MoveLog;
 use ftnav_sim::rng::derive_seed;
@@ -92,6 +97,9 @@ pub struct EpisodeRecord {
     pub net_displacement: f64,
     /// Sum of rewards.
     pub episode_return: f64,
+    /// How the online fault detector did on each sensor (right, front, left).
+    #[serde(default)]
+    pub detection: [SensorDetection; N_SENSORS],
 }
 
 /// A recorded trajectory.
@@ -117,6 +125,8 @@ pub struct ScenarioResult {
     pub policy: String,
     /// The scenario.
     pub scenario: FaultScenario,
+    /// Where the policy's ξ came from.
+    pub xi: XiMode,
     /// Steps of a full episode.
     pub steps_per_episode: u32,
     /// Seconds of one step.
@@ -130,6 +140,13 @@ pub struct ScenarioResult {
     /// The move logs of the same episodes as `trajectories`, in the same order (for
     /// replays).
     pub move_logs: Vec<MoveLog>,
+}
+
+impl ScenarioResult {
+    /// How the online fault detector did (see [`DetectionSummary`]).
+    pub fn detection(&self) -> DetectionSummary {
+        DetectionSummary::of(&self.scenario.spec, &self.episodes)
+    }
 }
 
 /// The simulator configuration of an evaluation: episode length and step from the policy.
@@ -215,6 +232,7 @@ fn run_episode(
         map_cells: summary.map_cells,
         net_displacement: summary.net_displacement,
         episode_return: summary.episode_return,
+        detection: summary.detection,
     };
     let trajectory = record_trajectory.then(|| Trajectory {
         maze_seed: world.seed,
@@ -299,6 +317,7 @@ pub fn evaluate(
     Ok(ScenarioResult {
         policy: policy.name().to_string(),
         scenario: scenario.clone(),
+        xi: cfg.detection.xi,
         steps_per_episode: cfg.episode.max_steps,
         step_seconds: cfg.episode.step_seconds,
         episodes,
