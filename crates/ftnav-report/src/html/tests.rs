@@ -126,3 +126,71 @@ fn writes_atomically_into_a_new_folder() {
         1
     );
 }
+
+#[test]
+fn a_sortable_filterable_table_carries_its_script_and_a_plain_one_none() {
+    let mut r = HtmlReport::new("t");
+    let mut t = Table::new(["policy", "fault", "survival"]);
+    t.row(["simple", "none", "84%"]).unwrap();
+    assert!(matches!(
+        t.filterable(&["policy", "speed"]),
+        Err(HtmlError::NoColumn { column }) if column == "speed"
+    ));
+    t.filterable(&["fault", "policy"]).unwrap();
+    r.section("Results").table(t);
+    let html = r.render();
+    assert!(
+        html.contains("<table class=\"sortable\" data-filter=\"1 0\">"),
+        "{html}"
+    );
+    assert_eq!(html.matches("<script>").count(), 1);
+    assert!(html.contains("table.sortable"));
+    // Without script the rows are all there as plain markup.
+    assert!(html.contains("<tr><td>simple</td><td>none</td><td>84%</td></tr>"));
+
+    let mut plain = HtmlReport::new("t");
+    let mut t = Table::new(["a"]);
+    t.row(["1"]).unwrap();
+    plain.section("s").table(t);
+    assert!(!plain.render().contains("<script"));
+}
+
+#[test]
+fn details_fold_their_blocks_and_stay_out_of_the_contents() {
+    let mut r = HtmlReport::new("t");
+    let s = r.section("Per policy");
+    s.details("simple — front: 31% survive")
+        .paragraph("inside")
+        .list(["a"]);
+    s.details("second").pre("x");
+    let html = r.render();
+    assert!(
+        html.contains("<details>\n<summary>simple — front: 31% survive</summary>\n<p>inside</p>")
+    );
+    assert_eq!(html.matches("<details>").count(), 2);
+    assert_eq!(html.matches("</details>").count(), 2);
+    assert!(!html.contains("href=\"#simple"));
+    assert!(html.contains("<a href=\"#per-policy\">"));
+}
+
+#[test]
+fn the_glance_comes_first_with_its_figures_uncompressed() {
+    let mut r = HtmlReport::new("t");
+    r.compress_figures();
+    r.paragraph("intro");
+    let svg = "<svg width=\"10\" height=\"10\"><rect width=\"5\" height=\"5\"/></svg>";
+    r.section("Later").svg(svg, "compressed").unwrap();
+    let g = r.glance();
+    g.text().paragraph("The answer.");
+    g.aside().svg(svg, "at a glance").unwrap();
+    let html = r.render();
+    let glance = html.find("<header class=\"glance\">").unwrap();
+    assert!(glance < html.find("<p>intro</p>").unwrap());
+    assert!(glance < html.find("<nav>").unwrap());
+    let aside = html.find("<div class=\"glance-aside\">").unwrap();
+    assert!(html[aside..].starts_with(&format!("<div class=\"glance-aside\">\n<figure>\n{svg}")));
+    // The later figure is compressed; the glance's is numbered first.
+    assert_eq!(html.matches("data-svgz=").count(), 1);
+    assert!(html.contains("<strong>Figure 1.</strong> at a glance"));
+    assert_eq!(anchor("Episode replays"), "episode-replays");
+}

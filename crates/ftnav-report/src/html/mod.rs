@@ -1,18 +1,22 @@
 //! A self-contained HTML report: one file with inline CSS and inline SVG figures, no
-//! scripts and no external resources, readable offline and printable.
+//! external resources, readable offline and printable, and readable without script.
 //!
-//! Two opt-ins for reports that carry an interactive part (the episode replay): markup
-//! made by this crate added as it is (`Section::raw_html`), and figures embedded
-//! gzip-compressed and base64-encoded, inflated by a few lines of inline script with the
-//! browser's own `DecompressionStream` ([`HtmlReport::compress_figures`]; without
-//! JavaScript the figure's SVG file beside the report is shown instead).
+//! Opt-ins for a report that a reader explores: markup made by this crate added as it is
+//! (`raw_html`: the episode replay, links); figures embedded gzip-compressed and
+//! base64-encoded, inflated by a few lines of inline script with the browser's own
+//! `DecompressionStream` ([`HtmlReport::compress_figures`]; without JavaScript the
+//! figure's SVG file beside the report is shown instead); tables sortable by any column
+//! and filterable by some ([`Table::sortable`], [`Table::filterable`]; the script is
+//! added only when a table asks for it); a first screen above the contents
+//! ([`HtmlReport::glance`]); collapsed `<details>` blocks ([`Section::details`]).
 //!
 //! Build it top-down: [`HtmlReport::new`], then paragraphs and [`HtmlReport::section`]s
-//! holding paragraphs, [`Table`]s, figures, preformatted blocks, lists and subsections;
-//! [`HtmlReport::render`] gives the text and [`HtmlReport::write`] writes it atomically.
-//! All text is escaped; the table of contents lists every section and subsection, whose
-//! anchors are made from their headings (made unique). Figures and tables are numbered in
-//! order of appearance.
+//! holding paragraphs, [`Table`]s, figures, preformatted blocks, lists, details and
+//! subsections; [`HtmlReport::render`] gives the text and [`HtmlReport::write`] writes it
+//! atomically. All text is escaped; the table of contents lists every section and
+//! subsection, whose anchors are made from their headings (made unique; [`anchor`] gives
+//! the anchor of a heading that occurs once). Figures and tables are numbered in order of
+//! appearance.
 //!
 //! ```
 //! use ftnav_report::html::{Cell, CellClass, HtmlReport, Table};
@@ -31,6 +35,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+mod table;
+use table::{render_table, TABLES_JS};
+pub use table::{Cell, CellClass, Table};
+
 /// Why a report could not be built or written.
 #[derive(Debug, Error)]
 pub enum HtmlError {
@@ -47,6 +55,12 @@ pub enum HtmlError {
     BadSvg {
         /// What is wrong with it.
         reason: &'static str,
+    },
+    /// A column named for filtering that the table does not have.
+    #[error("the table has no column {column:?}")]
+    NoColumn {
+        /// The heading asked for.
+        column: String,
     },
     /// The report could not be written.
     #[error("cannot write {path}: {source}")]
@@ -75,124 +89,6 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-/// How a table cell is shown.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CellClass {
-    /// A claim of the paper that the run reproduced (green).
-    Reproduced,
-    /// A claim the run did not reproduce (red).
-    NotReproduced,
-    /// A claim reproduced in part (amber).
-    Partial,
-    /// A number: right-aligned, tabular digits.
-    Numeric,
-}
-
-impl CellClass {
-    fn css(self) -> &'static str {
-        match self {
-            CellClass::Reproduced => "reproduced",
-            CellClass::NotReproduced => "not-reproduced",
-            CellClass::Partial => "partial",
-            CellClass::Numeric => "num",
-        }
-    }
-}
-
-/// One table cell: text and an optional class.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Cell {
-    text: String,
-    class: Option<CellClass>,
-}
-
-impl Cell {
-    /// A plain cell.
-    pub fn new(text: impl Into<String>) -> Self {
-        Cell {
-            text: text.into(),
-            class: None,
-        }
-    }
-
-    /// A right-aligned number.
-    pub fn num(text: impl Into<String>) -> Self {
-        Cell::marked(text, CellClass::Numeric)
-    }
-
-    /// A cell with a class (e.g. [`CellClass::Reproduced`]). The colour is a help, not the
-    /// message: write the verdict in the text too.
-    pub fn marked(text: impl Into<String>, class: CellClass) -> Self {
-        Cell {
-            text: text.into(),
-            class: Some(class),
-        }
-    }
-}
-
-impl From<&str> for Cell {
-    fn from(text: &str) -> Self {
-        Cell::new(text)
-    }
-}
-
-impl From<String> for Cell {
-    fn from(text: String) -> Self {
-        Cell::new(text)
-    }
-}
-
-/// A table with a header row.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Table {
-    caption: Option<String>,
-    header: Vec<String>,
-    rows: Vec<Vec<Cell>>,
-}
-
-impl Table {
-    /// A table with these column headings.
-    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>) -> Self {
-        Table {
-            caption: None,
-            header: header.into_iter().map(Into::into).collect(),
-            rows: Vec::new(),
-        }
-    }
-
-    /// Sets the caption (shown as "Table n. caption").
-    pub fn caption(&mut self, text: impl Into<String>) -> &mut Self {
-        self.caption = Some(text.into());
-        self
-    }
-
-    /// Appends a row, which must have one cell per column.
-    pub fn row<C: Into<Cell>>(
-        &mut self,
-        cells: impl IntoIterator<Item = C>,
-    ) -> Result<&mut Self, HtmlError> {
-        let row: Vec<Cell> = cells.into_iter().map(Into::into).collect();
-        if row.len() != self.header.len() {
-            return Err(HtmlError::RowLength {
-                expected: self.header.len(),
-                actual: row.len(),
-            });
-        }
-        self.rows.push(row);
-        Ok(self)
-    }
-
-    /// Number of rows (without the header).
-    pub fn len(&self) -> usize {
-        self.rows.len()
-    }
-
-    /// Whether the table has no rows.
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
-    }
-}
-
 #[derive(Clone, Debug, PartialEq)]
 enum Block {
     Paragraph(String),
@@ -207,6 +103,104 @@ enum Block {
     Raw(String),
     Pre(String),
     List(Vec<String>),
+    /// A `<details>` element, collapsed: its summary line and its blocks.
+    Details {
+        summary: String,
+        body: Blocks,
+    },
+}
+
+/// The methods that append blocks, shared by [`Section`] and [`Blocks`] (each has a
+/// `push`).
+macro_rules! block_methods {
+    () => {
+        /// Appends a paragraph of plain text.
+        pub fn paragraph(&mut self, text: impl Into<String>) -> &mut Self {
+            self.push(Block::Paragraph(text.into()))
+        }
+
+        /// Appends a table.
+        pub fn table(&mut self, table: Table) -> &mut Self {
+            self.push(Block::Table(table))
+        }
+
+        /// Appends a figure (its SVG inlined) with a caption ("Figure n. caption").
+        pub fn figure(&mut self, figure: &Figure, caption: impl Into<String>) -> &mut Self {
+            let svg = inline_svg(&figure.svg);
+            let file = figure
+                .svg_path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned());
+            self.push(Block::Figure {
+                svg,
+                caption: caption.into(),
+                file,
+            })
+        }
+
+        /// Appends an SVG document given as text; it must be one `<svg>…</svg>` element
+        /// with no script and no external reference.
+        pub fn svg(
+            &mut self,
+            svg: &str,
+            caption: impl Into<String>,
+        ) -> Result<&mut Self, HtmlError> {
+            check_svg(svg)?;
+            Ok(self.push(Block::Figure {
+                svg: inline_svg(svg),
+                caption: caption.into(),
+                file: None,
+            }))
+        }
+
+        /// Appends markup made by this crate (the replay viewer, links), not escaped.
+        pub(crate) fn raw_html(&mut self, html: String) -> &mut Self {
+            self.push(Block::Raw(html))
+        }
+
+        /// Appends preformatted text (e.g. the command line), shown verbatim.
+        pub fn pre(&mut self, text: impl Into<String>) -> &mut Self {
+            self.push(Block::Pre(text.into()))
+        }
+
+        /// Appends a bulleted list.
+        pub fn list<S: Into<String>>(&mut self, items: impl IntoIterator<Item = S>) -> &mut Self {
+            self.push(Block::List(items.into_iter().map(Into::into).collect()))
+        }
+
+        /// Appends a collapsed `<details>` element whose closed form shows `summary`, and
+        /// returns its body. It is not listed in the contents.
+        pub fn details(&mut self, summary: impl Into<String>) -> &mut Blocks {
+            self.push(Block::Details {
+                summary: summary.into(),
+                body: Blocks::default(),
+            });
+            match self.last_block() {
+                Some(Block::Details { body, .. }) => body,
+                _ => unreachable!("a details block was just appended"),
+            }
+        }
+    };
+}
+
+/// Blocks outside a section's own list: the body of a `<details>` element, a column of
+/// the first screen. Built with the same methods as a [`Section`].
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Blocks {
+    blocks: Vec<Block>,
+}
+
+impl Blocks {
+    fn push(&mut self, b: Block) -> &mut Self {
+        self.blocks.push(b);
+        self
+    }
+
+    fn last_block(&mut self) -> Option<&mut Block> {
+        self.blocks.last_mut()
+    }
+
+    block_methods!();
 }
 
 /// A section: a heading, its blocks, then its subsections.
@@ -225,69 +219,44 @@ impl Section {
         }
     }
 
-    /// Appends a paragraph of plain text.
-    pub fn paragraph(&mut self, text: impl Into<String>) -> &mut Self {
-        self.blocks.push(Block::Paragraph(text.into()));
+    fn push(&mut self, b: Block) -> &mut Self {
+        self.blocks.push(b);
         self
     }
 
-    /// Appends a table.
-    pub fn table(&mut self, table: Table) -> &mut Self {
-        self.blocks.push(Block::Table(table));
-        self
+    fn last_block(&mut self) -> Option<&mut Block> {
+        self.blocks.last_mut()
     }
 
-    /// Appends a figure (its SVG inlined) with a caption ("Figure n. caption").
-    pub fn figure(&mut self, figure: &Figure, caption: impl Into<String>) -> &mut Self {
-        let svg = inline_svg(&figure.svg);
-        let file = figure
-            .svg_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned());
-        self.blocks.push(Block::Figure {
-            svg,
-            caption: caption.into(),
-            file,
-        });
-        self
-    }
-
-    /// Appends an SVG document given as text; it must be one `<svg>…</svg>` element with
-    /// no script and no external reference.
-    pub fn svg(&mut self, svg: &str, caption: impl Into<String>) -> Result<&mut Self, HtmlError> {
-        check_svg(svg)?;
-        self.blocks.push(Block::Figure {
-            svg: inline_svg(svg),
-            caption: caption.into(),
-            file: None,
-        });
-        Ok(self)
-    }
-
-    /// Appends markup made by this crate (the replay viewer), not escaped.
-    pub(crate) fn raw_html(&mut self, html: String) -> &mut Self {
-        self.blocks.push(Block::Raw(html));
-        self
-    }
-
-    /// Appends preformatted text (e.g. the command line), shown verbatim.
-    pub fn pre(&mut self, text: impl Into<String>) -> &mut Self {
-        self.blocks.push(Block::Pre(text.into()));
-        self
-    }
-
-    /// Appends a bulleted list.
-    pub fn list<S: Into<String>>(&mut self, items: impl IntoIterator<Item = S>) -> &mut Self {
-        self.blocks
-            .push(Block::List(items.into_iter().map(Into::into).collect()));
-        self
-    }
+    block_methods!();
 
     /// Appends a subsection and returns it.
     pub fn subsection(&mut self, heading: &str) -> &mut Section {
         self.subsections.push(Section::new(heading));
         let last = self.subsections.len() - 1;
         &mut self.subsections[last]
+    }
+}
+
+/// The first screen of a report, above the contents: a column of text (the answer in
+/// words, small tables) beside a column for one figure. Its figures are inlined as
+/// markup even when the report compresses figures, so the first screen is whole
+/// without script.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Glance {
+    text: Blocks,
+    aside: Blocks,
+}
+
+impl Glance {
+    /// The text column (left).
+    pub fn text(&mut self) -> &mut Blocks {
+        &mut self.text
+    }
+
+    /// The figure column (right).
+    pub fn aside(&mut self) -> &mut Blocks {
+        &mut self.aside
     }
 }
 
@@ -328,6 +297,7 @@ fn inline_svg(svg: &str) -> String {
 pub struct HtmlReport {
     title: String,
     compress_figures: bool,
+    glance: Option<Glance>,
     intro: Vec<Block>,
     sections: Vec<Section>,
 }
@@ -347,7 +317,16 @@ figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;display:block}\
 figure img{max-width:100%}\
 figcaption{font-size:.95em;color:#444;margin-top:.4em}\
 pre{background:#f4f4f4;padding:.7em;overflow-x:auto;white-space:pre-wrap}\
-@media print{nav{display:none}figure,table{break-inside:avoid}}";
+.glance{display:grid;grid-template-columns:minmax(0,5fr) minmax(0,6fr);gap:1.5em;\
+align-items:start}.glance figure{margin:0}.glance table{margin:.4em 0}.glance p{margin:.5em 0}\
+@media (max-width:900px){.glance{grid-template-columns:minmax(0,1fr)}}\
+details{border:1px solid #ddd;border-radius:4px;padding:.2em .8em;margin:.4em 0}\
+summary{cursor:pointer;font-weight:600}\
+th button.sort{font:inherit;color:inherit;background:none;border:0;padding:0;cursor:pointer;\
+text-align:left}th[aria-sort=ascending] button.sort::after{content:' \\25B2'}\
+th[aria-sort=descending] button.sort::after{content:' \\25BC'}\
+.table-filter{display:flex;flex-wrap:wrap;gap:1em;margin-top:1em;font-size:.95em}\
+@media print{nav,.table-filter{display:none}figure,table{break-inside:avoid}}";
 
 struct Counters {
     figures: usize,
@@ -378,6 +357,7 @@ impl HtmlReport {
         HtmlReport {
             title: title.into(),
             compress_figures: false,
+            glance: None,
             intro: Vec::new(),
             sections: Vec::new(),
         }
@@ -390,6 +370,12 @@ impl HtmlReport {
     pub fn compress_figures(&mut self) -> &mut Self {
         self.compress_figures = true;
         self
+    }
+
+    /// The first screen, shown under the title before everything else (created empty on
+    /// the first call).
+    pub fn glance(&mut self) -> &mut Glance {
+        self.glance.get_or_insert_with(Glance::default)
     }
 
     /// Appends a paragraph before the first section.
@@ -421,6 +407,9 @@ impl HtmlReport {
             tables: 0,
             compress: self.compress_figures,
         };
+        if let Some(g) = &self.glance {
+            render_glance(g, &mut n, &mut out);
+        }
         for b in &self.intro {
             render_block(b, &mut n, &mut out);
         }
@@ -436,8 +425,30 @@ impl HtmlReport {
         if self.compress_figures {
             let _ = writeln!(out, "<script>{INFLATE_FIGURES_JS}</script>");
         }
+        if self.has_interactive_table() {
+            let _ = writeln!(out, "<script>\n{TABLES_JS}</script>");
+        }
         out.push_str("</body>\n</html>\n");
         out
+    }
+
+    /// Whether any table is sortable or filterable (the page then carries their script).
+    fn has_interactive_table(&self) -> bool {
+        fn any(blocks: &[Block]) -> bool {
+            blocks.iter().any(|b| match b {
+                Block::Table(t) => t.interactive(),
+                Block::Details { body, .. } => any(&body.blocks),
+                _ => false,
+            })
+        }
+        fn in_section(s: &Section) -> bool {
+            any(&s.blocks) || s.subsections.iter().any(in_section)
+        }
+        let glance = self
+            .glance
+            .as_ref()
+            .is_some_and(|g| any(&g.text.blocks) || any(&g.aside.blocks));
+        glance || any(&self.intro) || self.sections.iter().any(in_section)
     }
 
     /// Writes the document to `path` atomically (a temporary file beside it, then a
@@ -472,6 +483,12 @@ fn assign_ids(sections: &[Section]) -> Vec<String> {
     let mut out = Vec::new();
     walk(sections, &mut HashSet::new(), &mut out);
     out
+}
+
+/// The anchor (`id`) of a section or subsection whose heading occurs once in the
+/// report: a link to `#` followed by it leads there.
+pub fn anchor(heading: &str) -> String {
+    slug(heading)
 }
 
 /// Lower-case letters and digits, other runs turned into one `-`.
@@ -535,6 +552,21 @@ fn render_section<'a>(
     out.push_str("</section>\n");
 }
 
+/// The first screen: two columns, its figures never compressed.
+fn render_glance(g: &Glance, n: &mut Counters, out: &mut String) {
+    let compress = std::mem::replace(&mut n.compress, false);
+    out.push_str("<header class=\"glance\">\n<div class=\"glance-text\">\n");
+    for b in &g.text.blocks {
+        render_block(b, n, out);
+    }
+    out.push_str("</div>\n<div class=\"glance-aside\">\n");
+    for b in &g.aside.blocks {
+        render_block(b, n, out);
+    }
+    out.push_str("</div>\n</header>\n");
+    n.compress = compress;
+}
+
 fn render_block(b: &Block, n: &mut Counters, out: &mut String) {
     match b {
         Block::Paragraph(t) => {
@@ -575,43 +607,18 @@ fn render_block(b: &Block, n: &mut Counters, out: &mut String) {
             );
         }
         Block::Raw(html) => out.push_str(html),
+        Block::Details { summary, body } => {
+            let _ = writeln!(out, "<details>\n<summary>{}</summary>", escape(summary));
+            for b in &body.blocks {
+                render_block(b, n, out);
+            }
+            out.push_str("</details>\n");
+        }
         Block::Table(t) => {
             n.tables += 1;
             render_table(t, n.tables, out);
         }
     }
-}
-
-fn render_table(t: &Table, number: usize, out: &mut String) {
-    out.push_str("<table>\n");
-    if let Some(c) = &t.caption {
-        let _ = writeln!(out, "<caption>Table {number}. {}</caption>", escape(c));
-    }
-    out.push_str("<thead><tr>");
-    for h in &t.header {
-        let _ = write!(out, "<th scope=\"col\">{}</th>", escape(h));
-    }
-    out.push_str("</tr></thead>\n<tbody>\n");
-    for row in &t.rows {
-        out.push_str("<tr>");
-        for c in row {
-            match c.class {
-                Some(class) => {
-                    let _ = write!(
-                        out,
-                        "<td class=\"{}\">{}</td>",
-                        class.css(),
-                        escape(&c.text)
-                    );
-                }
-                None => {
-                    let _ = write!(out, "<td>{}</td>", escape(&c.text));
-                }
-            }
-        }
-        out.push_str("</tr>\n");
-    }
-    out.push_str("</tbody>\n</table>\n");
 }
 
 #[cfg(test)]
