@@ -12,8 +12,9 @@ use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::BuiltIn;
 use ftnav_learn::train::{GenerationRecord, Phase};
 use ftnav_report::figures::{
-    coverage_heatmaps, distance_boxplot, episode_label, steps_histograms, survival_bars,
-    training_curves, trajectories, CoveragePanel, TrainingRun, TrajectoryStyle,
+    coverage_heatmaps, distance_boxplot, episode_label, outcome_grid, steps_histograms,
+    survival_coverage, survival_coverage_bars, training_curves, trajectories, CoveragePanel,
+    TrainingRun, TrajectoryStyle,
 };
 use ftnav_report::html::{Cell, CellClass, HtmlReport, Table};
 use ftnav_report::results::{Distribution, Histogram, MeanMedian, ResultEntry, StepsSurvived};
@@ -166,11 +167,27 @@ fn survival(dir: &Path) -> Result {
     })
     .collect();
     let bars: Vec<(&str, &ResultEntry)> = rows.iter().map(|(l, e)| (l.as_str(), e)).collect();
-    survival_bars(
+    survival_coverage_bars(
         dir,
         "survival",
-        "Survival by policy and fault (100 episodes each)",
+        "Survival and coverage by policy and fault (100 episodes each)",
         &bars,
+    )?;
+    let points: Vec<(&str, &ResultEntry)> =
+        rows.iter().map(|(_, e)| (e.fault.as_str(), e)).collect();
+    survival_coverage(
+        dir,
+        "survival_coverage",
+        "Survival against coverage (100 episodes each)",
+        &points,
+        ftnav_report::report::summary::FEW_MAP_CELLS,
+    )?;
+    let entries: Vec<&ResultEntry> = rows.iter().map(|(_, e)| e).collect();
+    outcome_grid(
+        dir,
+        "grid",
+        "Coverage (colour) and survival (text)",
+        &entries,
     )?;
     Ok(())
 }

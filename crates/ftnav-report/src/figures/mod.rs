@@ -8,7 +8,9 @@
 //! | `png` (private) | the PNG backend, with text laid out from the bundled font |
 //! | [`trajectory`] | example trajectories with the sensor cones at some reading poses |
 //! | [`training`] | best and mean return per generation, the fine-tuning phase shaded |
-//! | [`survival`] | survival rates with Wilson 95 % error bars |
+//! | [`survival`] | survival rates with Wilson 95 % error bars beside coverage bars |
+//! | [`scatter`] | survival against coverage, one point per (policy, fault), hollow where few map cells are visited |
+//! | [`grid`] | the policies × faults grid: colour the coverage, text the survival |
 //!
 //! Every function checks its input first (an empty or inconsistent input is a
 //! [`FigureError`], never a panic), then draws the same picture twice: into an SVG string
@@ -18,17 +20,21 @@
 //! atomically (a temporary file in the same folder, then a rename).
 
 pub mod boxplot;
+pub mod grid;
 pub mod heatmap;
 pub mod histogram;
 mod png;
+pub mod scatter;
 pub mod survival;
 pub mod training;
 pub mod trajectory;
 
 pub use boxplot::{distance_boxplot, episode_distances};
+pub use grid::outcome_grid;
 pub use heatmap::{coverage_heatmap, coverage_heatmaps, CoveragePanel};
 pub use histogram::{steps_histogram, steps_histograms};
-pub use survival::survival_bars;
+pub use scatter::survival_coverage;
+pub use survival::survival_coverage_bars;
 pub use training::{training_curves, TrainingRun};
 pub use trajectory::{episode_label, trajectories, TrajectoryStyle};
 

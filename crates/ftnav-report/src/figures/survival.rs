@@ -1,8 +1,11 @@
-//! Survival rates as horizontal bars with their Wilson 95 % intervals.
+//! Survival and coverage as horizontal bars, side by side: survival rates with their
+//! Wilson 95 % intervals on the left, the mean cells of the 8 × 4 grid an episode visits
+//! on the right (annotated with the mean distinct cells of the 80 × 40 map), so that a
+//! policy that survives by staying put is seen as one.
 //!
-//! One bar per (label, entry), top to bottom in the order given, coloured by the entry's
-//! policy (a legend names the policies), each annotated with its rate and interval. Meant
-//! for the robustness table: every policy under every fault scenario.
+//! One row per (label, entry), top to bottom in the order given, coloured by the entry's
+//! policy (a legend names the policies). Meant for the results and robustness tables:
+//! every policy under every fault scenario.
 
 use super::png::text_width;
 use super::{
@@ -22,11 +25,16 @@ const FULL: f64 = 1000.0;
 /// Pixels per bar row.
 const ROW_PX: u32 = 30;
 
+/// Pixel width of the coverage panel.
+const COVERAGE_PX: u32 = 400;
+
 struct Bar {
     label: String,
     policy: usize,
     rate: f64,
     ci: [f64; 2],
+    coverage: f64,
+    map_cells: f64,
 }
 
 struct SurvivalPlot {
@@ -34,10 +42,40 @@ struct SurvivalPlot {
     policies: Vec<String>,
     bars: Vec<Bar>,
     label_px: u32,
+    /// Right end of the coverage axis, cells.
+    coverage_max: f64,
 }
 
-/// Survival bars with Wilson 95 % error bars for each (label, entry).
-pub fn survival_bars(
+/// Fails unless the survival rate and its interval lie in [0, 1] (low ≤ high) and the
+/// coverage means are finite and ≥ 0.
+pub(crate) fn check_outcome(label: &str, e: &ResultEntry) -> Result<(), FigureError> {
+    let [lo, hi] = e.survival_ci95;
+    let unit = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
+    if !(unit(e.survival_rate) && unit(lo) && unit(hi) && lo <= hi) {
+        return Err(FigureError::Invalid {
+            what: "survival rate",
+            message: format!(
+                "{label}: rate {} and interval [{lo}, {hi}] must lie in [0, 1], low ≤ high",
+                e.survival_rate
+            ),
+        });
+    }
+    let count = |v: f64| v.is_finite() && v >= 0.0;
+    if !(count(e.coverage_cells.mean) && count(e.map_cells.mean)) {
+        return Err(FigureError::Invalid {
+            what: "coverage",
+            message: format!(
+                "{label}: mean cells {} and map cells {} must be numbers ≥ 0",
+                e.coverage_cells.mean, e.map_cells.mean
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Survival bars with Wilson 95 % error bars beside coverage bars (mean 8 × 4 cells, and
+/// the mean distinct 80 × 40 map cells as text) for each (label, entry).
+pub fn survival_coverage_bars(
     dir: &Path,
     stem: &str,
     title: &str,
@@ -47,17 +85,7 @@ pub fn survival_bars(
     let mut policies: Vec<String> = Vec::new();
     let mut out = Vec::with_capacity(bars.len());
     for (label, e) in bars {
-        let [lo, hi] = e.survival_ci95;
-        let unit = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
-        if !(unit(e.survival_rate) && unit(lo) && unit(hi) && lo <= hi) {
-            return Err(FigureError::Invalid {
-                what: "survival rate",
-                message: format!(
-                    "{label}: rate {} and interval [{lo}, {hi}] must lie in [0, 1], low ≤ high",
-                    e.survival_rate
-                ),
-            });
-        }
+        check_outcome(label, e)?;
         let policy = match policies.iter().position(|p| *p == e.policy) {
             Some(i) => i,
             None => {
@@ -70,8 +98,11 @@ pub fn survival_bars(
             policy,
             rate: e.survival_rate,
             ci: e.survival_ci95,
+            coverage: e.coverage_cells.mean,
+            map_cells: e.map_cells.mean,
         });
     }
+    let most = out.iter().map(|b| b.coverage).fold(0.0, f64::max);
     let widest = out
         .iter()
         .map(|b| text_width(&b.label, TICK_PX))
@@ -81,6 +112,8 @@ pub fn survival_bars(
         policies,
         bars: out,
         label_px: (widest.ceil() as u32 + 16).clamp(60, 420),
+        // Room right of the longest bar for its annotation.
+        coverage_max: (most * 1.7).ceil().max(4.0),
     };
     render(dir, stem, &plot)
 }
@@ -101,10 +134,13 @@ fn percent(v: f64) -> String {
     format!("{:.0}", 100.0 * v)
 }
 
+/// Integer x coordinates per cell of the coverage panel.
+const PER_CELL: f64 = 100.0;
+
 impl Plot for SurvivalPlot {
     fn size(&self) -> (u32, u32) {
         (
-            900 + self.label_px.saturating_sub(160),
+            900 + COVERAGE_PX + self.label_px.saturating_sub(160),
             150 + ROW_PX * self.bars.len() as u32,
         )
     }
@@ -113,16 +149,31 @@ impl Plot for SurvivalPlot {
     where
         DB::ErrorType: 'static,
     {
-        let n = self.bars.len() as i32;
-        let centres: Vec<i32> = (0..self.bars.len()).map(|i| self.centre(i)).collect();
         let area = root.titled(&self.title, (FONT, TITLE_PX))?;
-        let mut chart = ChartBuilder::on(&area)
+        let (w, _) = area.dim_in_pixel();
+        let (left, right) = area.split_horizontally(w.saturating_sub(COVERAGE_PX));
+        self.draw_survival(&left)?;
+        self.draw_coverage(&right)
+    }
+}
+
+impl SurvivalPlot {
+    fn row_points(&self) -> Vec<i32> {
+        (0..self.bars.len()).map(|i| self.centre(i)).collect()
+    }
+
+    fn draw_survival<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let n = self.bars.len() as i32;
+        let mut chart = ChartBuilder::on(area)
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(self.label_px)
             .build_cartesian_2d(
                 (0..1250).with_key_points(vec![0, 200, 400, 600, 800, 1000]),
-                (0..n * UNIT).with_key_points(centres),
+                (0..n * UNIT).with_key_points(self.row_points()),
             )?;
         let label_of = |y: &i32| {
             let row = (y / UNIT) as usize;
@@ -184,6 +235,68 @@ impl Plot for SurvivalPlot {
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
         Ok(())
     }
+
+    /// The coverage panel: a bar per row on the same rows, annotated with the cells and
+    /// the distinct map cells.
+    fn draw_coverage<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let n = self.bars.len() as i32;
+        let x_max = (self.coverage_max * PER_CELL) as i32;
+        let step = if self.coverage_max > 16.0 { 8 } else { 2 };
+        let keys: Vec<i32> = (0..)
+            .map(|k| k * step * PER_CELL as i32)
+            .take_while(|&x| x <= x_max)
+            .collect();
+        let mut chart = ChartBuilder::on(area)
+            .margin(15)
+            .margin_left(5)
+            .x_label_area_size(50)
+            .y_label_area_size(0)
+            .build_cartesian_2d(
+                (0..x_max).with_key_points(keys),
+                (0..n * UNIT).with_key_points(self.row_points()),
+            )?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_label_formatter(&|x| format!("{}", f64::from(*x) / PER_CELL))
+            .x_desc("mean cells of 8 × 4 visited; text: and of 80 × 40")
+            .label_style((FONT, TICK_PX))
+            .axis_desc_style((FONT, LABEL_PX))
+            .draw()?;
+        let half = UNIT * 3 / 10;
+        let x_of_cells = |c: f64| (c * PER_CELL).round() as i32;
+        for (p, _) in self.policies.iter().enumerate() {
+            let colour = series_colour(p);
+            chart.draw_series(
+                self.bars
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| b.policy == p)
+                    .map(|(i, b)| {
+                        let c = self.centre(i);
+                        Rectangle::new(
+                            [(0, c - half), (x_of_cells(b.coverage), c + half)],
+                            colour.filled(),
+                        )
+                    }),
+            )?;
+        }
+        let note = TextStyle::from((FONT, TICK_PX - 1).into_font())
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        let pad = (0.1 * self.coverage_max * PER_CELL / 4.0) as i32;
+        chart.draw_series(self.bars.iter().enumerate().map(|(i, b)| {
+            let text = format!("{:.1} · {:.0}", b.coverage, b.map_cells);
+            Text::new(
+                text,
+                (x_of_cells(b.coverage) + pad, self.centre(i)),
+                note.clone(),
+            )
+        }))?;
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -196,14 +309,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let a = entry("simple", "none", vec![1; 6], 0.84);
         let b = entry("fault-tolerant", "front", vec![1; 6], 0.5);
-        let fig = survival_bars(
+        let fig = survival_coverage_bars(
             dir.path(),
             "surv",
             "Survival",
             &[("simple / none", &a), ("fault-tolerant / front", &b)],
         )
         .unwrap();
-        let plot_size = (900, 150 + 2 * ROW_PX);
+        let plot_size = (900 + COVERAGE_PX, 150 + 2 * ROW_PX);
         check_figure(
             &fig,
             plot_size,
@@ -213,6 +326,8 @@ mod tests {
                 "fault-tolerant / front",
                 "84% [76, 91]",
                 "Wilson 95 %",
+                "9.0 · 120",
+                "mean cells of 8 × 4",
             ],
         );
     }
@@ -222,7 +337,7 @@ mod tests {
         let e = entry("p", "f", vec![1; 6], 0.5);
         let long = "a rather long label for one fault scenario of the table";
         let dir = tempfile::tempdir().unwrap();
-        let fig = survival_bars(dir.path(), "s", "t", &[(long, &e)]).unwrap();
+        let fig = survival_coverage_bars(dir.path(), "s", "t", &[(long, &e)]).unwrap();
         assert!(fig.svg.starts_with("<svg width=\""));
         let w: u32 = fig.svg["<svg width=\"".len()..]
             .split('"')
@@ -230,7 +345,7 @@ mod tests {
             .unwrap()
             .parse()
             .unwrap();
-        assert!(w > 900, "{w}");
+        assert!(w > 900 + COVERAGE_PX, "{w}");
     }
 
     #[test]
@@ -238,25 +353,34 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path();
         assert!(matches!(
-            survival_bars(p, "s", "t", &[]),
+            survival_coverage_bars(p, "s", "t", &[]),
             Err(FigureError::Empty { .. })
         ));
         let mut e = entry("p", "f", vec![1; 6], 0.5);
         e.survival_rate = 1.5;
         assert!(matches!(
-            survival_bars(p, "s", "t", &[("x", &e)]),
+            survival_coverage_bars(p, "s", "t", &[("x", &e)]),
             Err(FigureError::Invalid { .. })
         ));
         let mut e = entry("p", "f", vec![1; 6], 0.5);
         e.survival_ci95 = [0.7, 0.2];
         assert!(matches!(
-            survival_bars(p, "s", "t", &[("x", &e)]),
+            survival_coverage_bars(p, "s", "t", &[("x", &e)]),
             Err(FigureError::Invalid { .. })
         ));
         e.survival_ci95 = [f64::NAN, 0.2];
         assert!(matches!(
-            survival_bars(p, "s", "t", &[("x", &e)]),
+            survival_coverage_bars(p, "s", "t", &[("x", &e)]),
             Err(FigureError::Invalid { .. })
+        ));
+        let mut e = entry("p", "f", vec![1; 6], 0.5);
+        e.map_cells.mean = -1.0;
+        assert!(matches!(
+            survival_coverage_bars(p, "s", "t", &[("x", &e)]),
+            Err(FigureError::Invalid {
+                what: "coverage",
+                ..
+            })
         ));
     }
 }
