@@ -13,7 +13,7 @@ mod codec;
 mod page;
 
 pub use codec::{decode_episode, encode_episode, DecodedEpisode, DecodedMove};
-pub use page::{add_report_section, standalone_page};
+pub use page::{add_report_section, standalone_page, REPORT_HEADING};
 
 use ftnav_learn::eval::{EvalWorld, ScenarioResult};
 use ftnav_sim::env::SimConfig;

@@ -38,6 +38,9 @@ pub fn standalone_page(data: &ReplayData, title: &str) -> String {
     )
 }
 
+/// The heading of the report's replay section (links to it use its anchor).
+pub const REPORT_HEADING: &str = "Episode replays";
+
 /// Adds the "Episode replays" section to the report: the recorded test-maze episodes of
 /// `test` in `maze`. Adds nothing when no episode was recorded.
 pub fn add_report_section(report: &mut HtmlReport, data: &ReplayData) {
@@ -45,7 +48,7 @@ pub fn add_report_section(report: &mut HtmlReport, data: &ReplayData) {
         return;
     }
     report.compress_figures();
-    let s = report.section("Episode replays");
+    let s = report.section(REPORT_HEADING);
     s.paragraph(format!(
         "The first {} recorded episodes of every policy and fault mask in the test maze, move by \
          move (the fault-tolerant policy's three perception moves and its movement each count as a \

@@ -1,10 +1,19 @@
 //! The `ftnav reproduce` report: its data (`results.json`), its figures and `report.html`.
+//!
+//! | file | what it holds |
+//! |---|---|
+//! | `mod.rs` | the data ([`ReproduceData`]), shared table and figure helpers, [`write_report`] |
+//! | `glance.rs` | the first screen: verdicts, the generated summary, replay links, survival against coverage |
+//! | [`summary`] | what the study found in words made from its numbers |
+//! | `sections.rs` | one function per section of `report.html` |
 
+mod glance;
 mod sections;
+pub mod summary;
 
 use crate::claims::{ClaimRow, Comparison};
 use crate::experiment::{Reproduction, Study};
-use crate::figures::survival_bars;
+use crate::figures::{outcome_grid, survival_coverage_bars};
 use crate::figures::{trajectories, TrajectoryStyle};
 use crate::figures::{Figure, FigureError};
 use crate::html::{Cell, HtmlError, HtmlReport, Table};
@@ -145,6 +154,12 @@ pub enum ReportError {
         /// Why.
         source: FigureError,
     },
+    /// A table or figure of the page could not be built (a bug of the report's code).
+    #[error("report.html: {message}")]
+    Markup {
+        /// What is wrong.
+        message: String,
+    },
     /// A file could not be written.
     #[error("cannot write {path}: {message}")]
     Io {
@@ -200,9 +215,14 @@ const ENTRY_HEADERS: [&str; 11] = [
 
 impl From<HtmlError> for ReportError {
     fn from(e: HtmlError) -> Self {
-        ReportError::Io {
-            path: "report.html".into(),
-            message: e.to_string(),
+        match e {
+            HtmlError::Io { .. } => ReportError::Io {
+                path: "report.html".into(),
+                message: e.to_string(),
+            },
+            other => ReportError::Markup {
+                message: other.to_string(),
+            },
         }
     }
 }
@@ -210,6 +230,7 @@ impl From<HtmlError> for ReportError {
 fn entries_table(caption: &str, entries: &[ResultEntry]) -> Result<Table, ReportError> {
     let mut t = Table::new(ENTRY_HEADERS);
     t.caption(caption);
+    t.filterable(&["policy", "fault"])?;
     for e in entries {
         let row: Vec<Cell> = entry_row(e)
             .into_iter()
@@ -221,7 +242,7 @@ fn entries_table(caption: &str, entries: &[ResultEntry]) -> Result<Table, Report
     Ok(t)
 }
 
-/// Survival bars of entries labelled "policy / fault".
+/// Survival bars beside coverage bars of entries labelled "policy / fault".
 fn survival_figure(
     dir: &Path,
     stem: &str,
@@ -233,7 +254,18 @@ fn survival_figure(
         .map(|e| format!("{} / {}", e.policy, e.fault))
         .collect();
     let bars: Vec<(&str, &ResultEntry)> = labels.iter().map(String::as_str).zip(entries).collect();
-    fig(stem, survival_bars(dir, stem, title, &bars))
+    fig(stem, survival_coverage_bars(dir, stem, title, &bars))
+}
+
+/// The policies × faults grid of entries: colour the coverage, text the survival.
+fn grid_figure(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    entries: &[ResultEntry],
+) -> Result<Figure, ReportError> {
+    let es: Vec<&ResultEntry> = entries.iter().collect();
+    fig(stem, outcome_grid(dir, stem, title, &es))
 }
 
 /// Example trajectories (the first four) of one result over `world`.
@@ -268,6 +300,7 @@ pub fn write_report(study: &Study, run: &Reproduction, out: &Path) -> Result<(),
         message: e.to_string(),
     })?;
     let mut report = HtmlReport::new("ftnav: fault-tolerant navigation — reproduction report");
+    glance::first_screen(&mut report, &dir, run)?;
     sections::introduction(&mut report, &run.data);
     sections::presets(&mut report, &run.data);
     sections::claims(&mut report, &run.data)?;

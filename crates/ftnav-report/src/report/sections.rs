@@ -1,7 +1,9 @@
 //! The sections of `report.html`, one function each, in the report's order.
 
 use super::ReproduceData;
-use super::{entries_table, fig, pct, survival_figure, trajectory_figure, ReportError};
+use super::{
+    entries_table, fig, grid_figure, pct, survival_figure, trajectory_figure, ReportError,
+};
 use crate::experiment::study::{
     ARCHITECTURES, ROBUSTNESS_FAULTS, TRANSFER_ARENAS, TRANSFER_MASK, TRANSFER_SECONDS,
 };
@@ -71,9 +73,14 @@ pub(super) fn claims(report: &mut HtmlReport, data: &ReproduceData) -> Result<()
     ];
     for p in &data.presets {
         headers.push(format!("ours, {} preset", p.preset));
+        headers.push(format!("coverage, {} preset", p.preset));
         headers.push(format!("verdict, {} preset", p.preset));
     }
     let mut t = Table::new(headers);
+    t.caption(
+        "The claims; coverage: the mean cells of the 8 × 4 grid and the mean distinct \
+         cells of the 80 × 40 map an episode of the claim's policy and fault visits.",
+    );
     for c in &data.claims {
         let mut row = vec![
             Cell::new(c.policy.clone()),
@@ -81,8 +88,9 @@ pub(super) fn claims(report: &mut HtmlReport, data: &ReproduceData) -> Result<()
             Cell::new(c.reported.clone()),
             Cell::new(c.criterion.clone()),
         ];
-        for v in &c.verdicts {
+        for (v, p) in c.verdicts.iter().zip(&data.presets) {
             row.push(Cell::new(v.ours.clone()));
+            row.push(Cell::num(claim_coverage(&data.results, p, c)));
             row.push(match v.reproduced {
                 Some(true) => Cell::marked("reproduced", CellClass::Reproduced),
                 Some(false) => Cell::marked("not reproduced", CellClass::NotReproduced),
@@ -95,7 +103,34 @@ pub(super) fn claims(report: &mut HtmlReport, data: &ReproduceData) -> Result<()
     Ok(())
 }
 
-/// The paper's protocol: tables of the test and held-out mazes, survival bars.
+/// The coverage of a claim's (policy, fault) with a preset's policies, "—" if the claim
+/// is not about one result (a training reward).
+fn claim_coverage(
+    results: &[ResultEntry],
+    preset: &super::PresetInfo,
+    claim: &crate::claims::ClaimRow,
+) -> String {
+    let policy = match claim.policy.as_str() {
+        "simple" => preset.simple.as_str(),
+        "fault-tolerant" => preset.fault_tolerant.as_str(),
+        other => other,
+    };
+    results
+        .iter()
+        .find(|e| e.policy == policy && e.fault == claim.fault)
+        .map_or_else(
+            || "—".to_string(),
+            |e| {
+                format!(
+                    "{:.1} cells, {:.0} map cells",
+                    e.coverage_cells.mean, e.map_cells.mean
+                )
+            },
+        )
+}
+
+/// The paper's protocol: tables of the test and held-out mazes, survival beside
+/// coverage, the policies × faults grids.
 pub(super) fn evaluation(
     report: &mut HtmlReport,
     dir: &Path,
@@ -112,15 +147,38 @@ pub(super) fn evaluation(
             &data.held_out_results,
         )?);
     }
-    let f = survival_figure(
+    let f = grid_figure(
         dir,
-        "survival",
-        "Survival in the test maze (Wilson 95% intervals)",
+        "grid",
+        "Test maze: coverage (colour) and survival (text)",
         &data.results,
     )?;
     s.figure(
         &f,
-        "Fraction of episodes with no collision, per policy and fault mask.",
+        "Every policy in every fault mask: the colour is the mean number of cells of the \
+         8 × 4 grid an episode visits, the text its survival, then the mean cells of the \
+         8 × 4 grid and of the 80 × 40 map.",
+    );
+    if !data.held_out_results.is_empty() {
+        let f = grid_figure(
+            dir,
+            "grid_held_out",
+            "Held-out mazes: coverage (colour) and survival (text)",
+            &data.held_out_results,
+        )?;
+        s.figure(&f, "The same grid in the held-out mazes.");
+    }
+    let f = survival_figure(
+        dir,
+        "survival",
+        "Survival and coverage in the test maze",
+        &data.results,
+    )?;
+    s.figure(
+        &f,
+        "Left: the fraction of episodes with no collision (Wilson 95% intervals); right: \
+         the mean cells of the 8 × 4 grid visited, with the mean distinct cells of the \
+         80 × 40 map after the dot; per policy and fault mask.",
     );
     Ok(())
 }
@@ -133,11 +191,22 @@ pub(super) fn per_policy(
 ) -> Result<(), ReportError> {
     let world = &*run.test_world.world;
     let s = report.section("Per policy and fault");
+    s.paragraph(
+        "The figures of every (policy, fault mask) in the test maze, each folded: open one \
+         to see its histogram, box plot, coverage map and example trajectories.",
+    );
     for m in &run.test.0 {
         let (r, e) = (&m.raw, &m.entry);
         let label = format!("{} / {}", r.policy, r.scenario.name);
         let key = format!("{}_{}", r.policy, r.scenario.name).replace('+', "-");
-        let sub = s.subsection(&format!("{} — {}", r.policy, r.scenario.name));
+        let sub = s.details(format!(
+            "{} — {}: {} survive, {:.1} cells, {:.0} map cells",
+            r.policy,
+            r.scenario.name,
+            pct(e.survival_rate),
+            e.coverage_cells.mean,
+            e.map_cells.mean
+        ));
         let f = fig(
             "histogram",
             steps_histograms(
@@ -233,6 +302,7 @@ pub(super) fn comparisons(
         "p",
         "effect",
     ]);
+    t.filterable(&["comparison", "metric"])?;
     t.caption("Two-sample tests: Fisher's exact test for survival (effect: difference of rates), Mann–Whitney U for distance and coverage (effect: Cliff's δ, positive when a is larger); bootstrap 95% intervals of medians (survival: Wilson intervals).");
     for c in &run.data.comparisons {
         t.row(vec![
@@ -461,8 +531,11 @@ pub(super) fn transfer(
         s.figure(
             &f,
             format!(
-                "{} of episodes survive the {TRANSFER_SECONDS} s.",
-                pct(e.survival_rate)
+                "{} of episodes survive the {TRANSFER_SECONDS} s; they visit {:.1} cells of \
+                 the 8 × 4 grid and {:.0} distinct map cells on average.",
+                pct(e.survival_rate),
+                e.coverage_cells.mean,
+                e.map_cells.mean
             ),
         );
     }
@@ -526,18 +599,35 @@ pub(super) fn robustness(
     let f = survival_figure(
         dir,
         "robustness",
-        "Survival against fault types",
+        "Survival and coverage against fault types",
         &data.robustness,
     )?;
-    s.figure(&f, "Survival against each fault type.");
+    s.figure(
+        &f,
+        "Survival (left) and coverage (right: mean cells of the 8 × 4 grid, then of the \
+         80 × 40 map) against each fault type.",
+    );
+    let f = grid_figure(
+        dir,
+        "robustness_grid",
+        "Fault types: coverage (colour) and survival (text)",
+        &data.robustness,
+    )?;
+    s.figure(
+        &f,
+        "Every policy against every fault type: colour the mean cells of the 8 × 4 grid, \
+         text the survival, then the mean cells of the 8 × 4 grid and of the 80 × 40 map.",
+    );
     let mut t = Table::new([
         "outlier rate",
         "policy",
         "survival",
         "95% CI",
         "median distance (m)",
-        "mean cells",
+        "mean cells (8×4)",
+        "mean cells visited (80×40)",
     ]);
+    t.filterable(&["outlier rate", "policy"])?;
     t.caption("Sensor-noise sweep: the fraction of outlier readings (short, max-range and random, a third each) of the beam model; no faults, test maze.");
     for level in &data.noise {
         for e in &level.results {
@@ -552,6 +642,7 @@ pub(super) fn robustness(
                 )),
                 Cell::num(format!("{:.2}", e.distance_m.median)),
                 Cell::num(format!("{:.2}", e.coverage_cells.mean)),
+                Cell::num(format!("{:.0}", e.map_cells.mean)),
             ])?;
         }
     }

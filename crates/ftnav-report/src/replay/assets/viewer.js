@@ -350,6 +350,30 @@
     if (ev.key === 'ArrowRight') { pause(); seekMove(k + 1); } else if (ev.key === 'ArrowLeft') { pause(); seekMove(state.time > state.ep.moves[k].until + 1e-9 ? k : k - 1); } else if (ev.key === ' ') { if (state.playing) { pause(); } else { play(); } } else if (ev.key === 'Home') { pause(); seekMove(0); } else if (ev.key === 'End') { pause(); seekMove(state.ep.moves.length - 1); } else { return; }
     ev.preventDefault();
   });
+  // Links elsewhere in the page (a.replay-link, with data-replay-policy, -fault and
+  // -episode: the episode's position in its group) open that episode here.
+  function show(policy, fault, episode) {
+    var gi = -1;
+    data.groups.forEach(function (g, i) { if (g.policy === policy && g.fault === fault) { gi = i; } });
+    if (gi < 0 || !data.groups[gi].episodes[episode]) { return false; }
+    ui.policy.value = policy;
+    fillFaults();
+    ui.fault.value = String(gi);
+    fillEpisodes();
+    ui.episode.value = String(episode);
+    load();
+    return true;
+  }
+  document.addEventListener('click', function (ev) {
+    var a = ev.target && ev.target.closest ? ev.target.closest('a.replay-link') : null;
+    if (!a) { return; }
+    if (show(a.getAttribute('data-replay-policy'), a.getAttribute('data-replay-fault'),
+      Number(a.getAttribute('data-replay-episode')))) {
+      ev.preventDefault();
+      root.scrollIntoView({ block: 'start' });
+      root.focus({ preventScroll: true });
+    }
+  });
   if (!data.groups.length) {
     ui.status.textContent = 'no recorded episodes';
     root.setAttribute('data-state', 'empty');
