@@ -6,7 +6,12 @@
 //! at the pose `trajectories.json` recorded there (read back from the page: the robot's SVG
 //! transform and its position on screen), switches policy and fault scenario, checks that a
 //! collided episode ends at its contact pose marked as a collision, and saves a screenshot
-//! that must not be blank. Then opens the report of `ftnav reproduce --quick --pretrained`.
+//! that must not be blank.
+//!
+//! The report of `ftnav reproduce --quick --pretrained` is opened at 1400 × 1000: its first
+//! viewport holds the verdicts and the survival-against-coverage figure, its long tables
+//! sort and filter, a replay link opens its episode, and the page makes no network request
+//! and logs no error.
 //!
 //! Needs `chromium` (Debian package `chromium`; `.ci/run` installs it); without it the test
 //! fails in CI (`CI` set) and is skipped with a message elsewhere.
@@ -75,6 +80,8 @@ struct Browser {
     next_id: u64,
     /// Console errors and uncaught exceptions seen so far.
     errors: Vec<String>,
+    /// URLs of the requests the page made.
+    requests: Vec<String>,
     _profile: PathBuf,
 }
 
@@ -122,6 +129,7 @@ impl Browser {
             session: String::new(),
             next_id: 0,
             errors: Vec::new(),
+            requests: Vec::new(),
             _profile: profile,
         };
         let targets = b.call("Target.getTargets", json!({}));
@@ -137,7 +145,12 @@ impl Browser {
             json!({"targetId": page, "flatten": true}),
         );
         b.session = attached["sessionId"].as_str().unwrap().to_string();
-        for domain in ["Runtime.enable", "Log.enable", "Page.enable"] {
+        for domain in [
+            "Runtime.enable",
+            "Log.enable",
+            "Page.enable",
+            "Network.enable",
+        ] {
             b.call(domain, json!({}));
         }
         b
@@ -187,6 +200,9 @@ impl Browser {
                 "log: {}",
                 p["entry"]["text"].as_str().unwrap_or("?")
             )),
+            Some("Network.requestWillBeSent") => self
+                .requests
+                .push(p["request"]["url"].as_str().unwrap_or("?").to_string()),
             _ => {}
         }
     }
@@ -498,9 +514,75 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
         "the robot's colour is not at its drawn position ({bx:.0}, {by:.0}): {rgb:?}"
     );
     b.assert_no_errors("using replay.html");
+}
 
-    // The report of a quick reproduce: opens without errors, every figure inflates, the
-    // replay is there and draws, and the file stays small.
+/// The visible rows of the table whose caption contains `caption`, as cell texts.
+fn visible_rows(b: &mut Browser, caption: &str) -> Vec<Vec<String>> {
+    let v = b.eval(&format!(
+        "(() => {{ const t = [...document.querySelectorAll('table')].find(t => t.caption && \
+         t.caption.textContent.includes({caption:?})); \
+         return [...t.tBodies[0].rows].filter(r => !r.hidden && r.offsetParent !== null) \
+           .map(r => [...r.cells].map(c => c.textContent)); }})()"
+    ));
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_str().unwrap().to_string())
+                .collect()
+        })
+        .collect()
+}
+
+/// Clicks the heading `column` of the table whose caption contains `caption`.
+fn sort_by(b: &mut Browser, caption: &str, column: usize) {
+    let ok = b.eval(&format!(
+        "(() => {{ const t = [...document.querySelectorAll('table')].find(t => t.caption && \
+         t.caption.textContent.includes({caption:?})); \
+         const button = t.tHead.rows[0].cells[{column}].querySelector('button'); \
+         if (!button) return false; button.click(); return true; }})()"
+    ));
+    assert_eq!(
+        ok,
+        json!(true),
+        "no sort button in column {column} of {caption}"
+    );
+}
+
+/// Picks `value` in the filter of column `column` above the table whose caption contains
+/// `caption` ("" for all).
+fn filter_by(b: &mut Browser, caption: &str, column: usize, value: &str) {
+    let ok = b.eval(&format!(
+        "(() => {{ const t = [...document.querySelectorAll('table')].find(t => t.caption && \
+         t.caption.textContent.includes({caption:?})); \
+         const bar = t.previousElementSibling; \
+         const s = bar && bar.querySelector('select[data-column=\"{column}\"]'); \
+         if (!s || ![...s.options].some(o => o.value === {value:?})) return false; \
+         s.value = {value:?}; s.dispatchEvent(new Event('change')); return true; }})()"
+    ));
+    assert_eq!(
+        ok,
+        json!(true),
+        "no filter {value:?} in column {column} of {caption}"
+    );
+}
+
+fn number(text: &str) -> f64 {
+    let t = text.replace('−', "-");
+    let end = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e'))
+        .unwrap_or(t.len());
+    t[..end]
+        .parse()
+        .unwrap_or_else(|_| panic!("not a number: {text}"))
+}
+
+#[test]
+fn the_report_answers_at_a_glance_in_chromium() {
+    let Some(binary) = chromium() else { return };
     let rdir = tmp("reproduce");
     ftnav(&[
         "reproduce",
@@ -513,6 +595,15 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
     let report = rdir.join("report.html");
     let size = std::fs::metadata(&report).unwrap().len();
     assert!(size < 8_000_000, "report.html is {size} bytes");
+    let results: Value =
+        serde_json::from_str(&std::fs::read_to_string(rdir.join("results.json")).unwrap()).unwrap();
+    let entries = results["results"].as_array().unwrap();
+
+    let mut b = Browser::launch(&binary, rdir.join("profile"));
+    b.call(
+        "Emulation.setDeviceMetricsOverride",
+        json!({"width": 1400, "height": 1000, "deviceScaleFactor": 1, "mobile": false}),
+    );
     b.open(&report);
     b.wait_for(
         "document.getElementById('ftnav-replay').dataset.state === 'ready' && \
@@ -520,9 +611,154 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
     );
     let figures = b.eval("document.querySelectorAll('figure svg').length");
     assert!(figures.as_u64().unwrap() > 100, "{figures} figures drawn");
+
+    // The first viewport: the verdicts and the survival-against-coverage figure, whole.
+    let first = b.eval(
+        "(() => { window.scrollTo(0, 0); \
+         const box = e => { const r = e.getBoundingClientRect(); \
+           return [r.left, r.top, r.right, r.bottom]; }; \
+         const verdicts = document.querySelector('.glance-text table'); \
+         const figure = document.querySelector('.glance-aside figure svg'); \
+         const summary = document.querySelector('.glance-text p'); \
+         return { verdicts: box(verdicts), figure: box(figure), summary: box(summary), \
+           text: verdicts.textContent, title: figure.textContent, \
+           w: window.innerWidth, h: window.innerHeight }; })()",
+    );
+    assert_eq!(
+        (first["w"].as_f64(), first["h"].as_f64()),
+        (Some(1400.0), Some(1000.0))
+    );
+    for part in ["verdicts", "figure"] {
+        let r: Vec<f64> = first[part]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!(
+            r[0] >= 0.0 && r[1] >= 0.0 && r[2] <= 1400.0 && r[3] <= 1000.0,
+            "the {part} are not in the first viewport: {r:?}"
+        );
+        assert!(r[3] - r[1] > 80.0, "the {part} are squeezed: {r:?}");
+    }
+    let fig_h = first["figure"][3].as_f64().unwrap() - first["figure"][1].as_f64().unwrap();
+    assert!(fig_h > 350.0, "the figure is {fig_h} px high");
+    assert!(first["summary"][1].as_f64().unwrap() < 1000.0, "{first}");
+    let claims = results["claims"].as_array().unwrap().len();
+    for preset in ["ftnav", "paper"] {
+        let reproduced = results["claims"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| {
+                c["verdicts"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|v| v["preset"] == preset && v["reproduced"] == json!(true))
+            })
+            .count();
+        let text = first["text"].as_str().unwrap();
+        assert!(
+            text.contains(&format!("{reproduced} of {claims}")),
+            "{preset}: {reproduced} of {claims} not in the verdicts: {text}"
+        );
+    }
+    assert!(first["title"]
+        .as_str()
+        .unwrap()
+        .contains("Survival against coverage"));
+    let shot = b.screenshot();
+    std::fs::write(rdir.join("first-screen.png"), &shot).unwrap();
+    eprintln!("first screen: {}", rdir.join("first-screen.png").display());
+
+    // The per-(policy, fault) figures are folded.
+    let folded = b.eval(
+        "[document.querySelectorAll('details').length, \
+          document.querySelectorAll('details[open]').length]",
+    );
+    assert!(
+        folded[0].as_u64().unwrap() >= entries.len() as u64,
+        "{folded}"
+    );
+    assert_eq!(folded[1], json!(0));
+
+    // Sorting: by survival up, then down; by policy as text.
+    let caption = "Test maze, all policies";
+    let all = visible_rows(&mut b, caption);
+    assert_eq!(all.len(), entries.len());
+    sort_by(&mut b, caption, 2);
+    let up: Vec<f64> = visible_rows(&mut b, caption)
+        .iter()
+        .map(|r| number(&r[2]))
+        .collect();
+    assert!(up.windows(2).all(|w| w[0] <= w[1]), "not ascending: {up:?}");
+    assert!(up.first() < up.last(), "survival is all alike: {up:?}");
+    sort_by(&mut b, caption, 2);
+    let down: Vec<f64> = visible_rows(&mut b, caption)
+        .iter()
+        .map(|r| number(&r[2]))
+        .collect();
+    assert!(
+        down.windows(2).all(|w| w[0] >= w[1]),
+        "not descending: {down:?}"
+    );
+    sort_by(&mut b, caption, 0);
+    let names: Vec<String> = visible_rows(&mut b, caption)
+        .iter()
+        .map(|r| r[0].to_lowercase())
+        .collect();
+    assert!(names.windows(2).all(|w| w[0] <= w[1]), "{names:?}");
+
+    // Filtering by policy, then also by fault, then back to all.
+    filter_by(&mut b, caption, 0, "simple");
+    let rows = visible_rows(&mut b, caption);
+    let simple = entries.iter().filter(|e| e["policy"] == "simple").count();
+    assert_eq!(rows.len(), simple);
+    assert!(rows.iter().all(|r| r[0] == "simple"), "{rows:?}");
+    filter_by(&mut b, caption, 1, "front");
+    let rows = visible_rows(&mut b, caption);
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    assert_eq!(
+        (rows[0][0].as_str(), rows[0][1].as_str()),
+        ("simple", "front")
+    );
+    let want = entries
+        .iter()
+        .find(|e| e["policy"] == "simple" && e["fault"] == "front")
+        .unwrap();
+    assert_eq!(
+        rows[0][2],
+        format!("{:.0}%", 100.0 * want["survival_rate"].as_f64().unwrap())
+    );
+    filter_by(&mut b, caption, 0, "");
+    filter_by(&mut b, caption, 1, "");
+    assert_eq!(visible_rows(&mut b, caption).len(), entries.len());
+
+    // A replay link of the first screen opens its episode in the viewer.
+    let link = b.eval(
+        "(() => { const a = document.querySelector('.glance a.replay-link'); if (!a) return null; \
+         a.click(); return [a.dataset.replayPolicy, a.dataset.replayFault]; })()",
+    );
+    let link = link.as_array().expect("a replay link on the first screen");
+    b.wait_for(&format!(
+        "(() => {{ const r = document.getElementById('ftnav-replay'); \
+         return r.dataset.state === 'ready' && r.dataset.policy === {} && \
+         r.dataset.fault === {}; }})()",
+        link[0], link[1]
+    ));
     pick(&mut b, "rp-policy", "simple");
     pick(&mut b, "rp-fault", "sides");
     let drawn = seek(&mut b, 3);
     assert_eq!(drawn["move"], json!(3));
-    b.assert_no_errors("opening report.html");
+    b.assert_no_errors("using report.html");
+
+    // Nothing but the page itself was requested.
+    let page = format!("file://{}", report.canonicalize().unwrap().display());
+    let others: Vec<&String> = b.requests.iter().filter(|u| **u != page).collect();
+    assert!(others.is_empty(), "network requests: {others:?}");
+    assert!(
+        !b.requests.is_empty(),
+        "the page's own request was not seen"
+    );
 }

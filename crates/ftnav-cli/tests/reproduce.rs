@@ -87,6 +87,55 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         let pct = format!("{:.0}%", 100.0 * e["survival_rate"].as_f64().unwrap());
         assert!(html.contains(&pct));
     }
+    // The first screen: before the contents, the verdicts per preset as results.json has
+    // them, the findings, and the survival-against-coverage figure.
+    let glance = html
+        .find("<header class=\"glance\">")
+        .expect("a first screen");
+    assert!(glance < html.find("<nav>").unwrap());
+    let first = &html[glance..html[glance..].find("</header>").unwrap() + glance];
+    for (i, preset) in ["ftnav", "paper"].iter().enumerate() {
+        let n = claims
+            .iter()
+            .filter(|c| c["verdicts"][i]["reproduced"] == serde_json::json!(true))
+            .count();
+        assert!(
+            first.contains(&format!("{n} of {}", claims.len())),
+            "{preset}: {n} of {} not on the first screen",
+            claims.len()
+        );
+        assert!(first.contains(&format!("the {preset} preset&#39;s policies reproduce {n}")));
+    }
+    assert!(first.contains("Survival against coverage"));
+    // Every link inside the page leads to an element of the page.
+    for link in html.split("href=\"#").skip(1) {
+        let id = &link[..link.find('"').unwrap()];
+        assert!(
+            html.contains(&format!("id=\"{id}\"")),
+            "a link to #{id} leads nowhere"
+        );
+    }
+    // Survival is never shown alone: every table with a survival column has coverage
+    // columns, and every figure whose caption speaks of survival speaks of coverage.
+    for table in html.split("<table").skip(1) {
+        let head = &table[..table.find("</thead>").unwrap()];
+        if head.contains(">survival<") {
+            assert!(
+                head.contains("cells (8×4)") && head.contains("(80×40)"),
+                "a table shows survival without coverage: {head}"
+            );
+        }
+    }
+    for caption in html.split("<figcaption>").skip(1) {
+        let caption = &caption[..caption.find("</figcaption>").unwrap()];
+        // ("steps survived" is an episode's length, not a rate.)
+        if caption.contains("survival") || caption.contains("survive ") {
+            assert!(
+                caption.contains("cells") || caption.contains("coverage"),
+                "a figure shows survival without coverage: {caption}"
+            );
+        }
+    }
     // 7 masks × 4 policies: a histogram, a box plot and a coverage map each, SVG and PNG.
     let figures = dir.join("figures");
     for stem in [
@@ -104,6 +153,10 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         "training_paper",
         "traj_arena",
         "traj_arena_paper-fault-tolerant",
+        "glance",
+        "grid",
+        "grid_held_out",
+        "robustness_grid",
     ] {
         let svg = std::fs::read_to_string(figures.join(format!("{stem}.svg"))).unwrap();
         assert!(

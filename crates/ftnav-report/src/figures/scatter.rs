@@ -11,8 +11,8 @@
 use super::png::text_width;
 use super::survival::check_outcome;
 use super::{
-    check_non_empty, draw_legend, render, series_colour, tick, DrawResult, Figure, FigureError,
-    Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
+    check_non_empty, render, series_colour, tick, DrawResult, Figure, FigureError, Plot, FONT,
+    LABEL_PX, TICK_PX, TITLE_PX,
 };
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
@@ -21,7 +21,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// Pixel size of the figure.
-pub const SCATTER_SIZE: (u32, u32) = (780, 600);
+pub const SCATTER_SIZE: (u32, u32) = (640, 560);
+/// Height of the legend strip under the chart, pixels.
+const LEGEND_H: u32 = 64;
 /// Radius of a point, pixels.
 const POINT_PX: i32 = 6;
 /// Font size of the point labels.
@@ -92,8 +94,9 @@ pub fn survival_coverage(
     render(dir, stem, &plot)
 }
 
-/// Places labels left to right, moving one down a line while it overlaps one already
-/// placed (pixel boxes: x, y, width, height); returns each label's offset in lines.
+/// Places labels in order, moving one a line down or up (the nearest free place, down
+/// first, at most two lines) while it overlaps one already placed (pixel boxes: x, y,
+/// width, height); returns each label's offset in lines.
 fn spread_labels(boxes: &[(f64, f64, f64, f64)]) -> Vec<i32> {
     let mut placed: Vec<(f64, f64, f64, f64)> = Vec::new();
     let mut shifts = Vec::with_capacity(boxes.len());
@@ -103,10 +106,10 @@ fn spread_labels(boxes: &[(f64, f64, f64, f64)]) -> Vec<i32> {
                 .iter()
                 .any(|&(px, py, pw, ph)| x < px + pw && px < x + w && y < py + ph && py < y + h)
         };
-        let mut k = 0;
-        while k < 4 && overlaps(y + f64::from(k) * h) {
-            k += 1;
-        }
+        let k = [0, 1, -1, 2, -2]
+            .into_iter()
+            .find(|&k| !overlaps(y + f64::from(k) * h))
+            .unwrap_or(0);
         placed.push((x, y + f64::from(k) * h, w, h));
         shifts.push(k);
     }
@@ -123,6 +126,8 @@ impl Plot for ScatterPlot {
         DB::ErrorType: 'static,
     {
         let area = root.titled(&self.title, (FONT, TITLE_PX))?;
+        let (_, h) = area.dim_in_pixel();
+        let (area, legend) = area.split_vertically(h.saturating_sub(LEGEND_H));
         let mut chart = ChartBuilder::on(&area)
             .margin(15)
             .x_label_area_size(50)
@@ -130,6 +135,7 @@ impl Plot for ScatterPlot {
             .build_cartesian_2d(0.0..self.x_max, 0.0..1.05)?;
         chart
             .configure_mesh()
+            .max_light_lines(0)
             .x_label_formatter(&|v| tick(*v))
             .y_label_formatter(&|v| format!("{:.0}", 100.0 * v))
             .x_desc("mean cells of the 8 × 4 grid visited per episode")
@@ -138,7 +144,7 @@ impl Plot for ScatterPlot {
             .axis_desc_style((FONT, LABEL_PX))
             .draw()?;
         let cap = self.x_max / 150.0;
-        for (p, name) in self.policies.iter().enumerate() {
+        for p in 0..self.policies.len() {
             let colour = series_colour(p);
             let mine: Vec<&Point> = self.points.iter().filter(|q| q.policy == p).collect();
             chart.draw_series(mine.iter().flat_map(|q| {
@@ -149,25 +155,15 @@ impl Plot for ScatterPlot {
                     PathElement::new(vec![(x - cap, hi), (x + cap, hi)], colour.stroke_width(1)),
                 ]
             }))?;
-            chart
-                .draw_series(mine.iter().map(|q| {
-                    let style = if q.stays {
-                        colour.stroke_width(3)
-                    } else {
-                        colour.filled()
-                    };
-                    Circle::new((q.coverage, q.rate), POINT_PX, style)
-                }))?
-                .label(name.as_str())
-                .legend(move |(x, y)| Circle::new((x + 7, y), POINT_PX, colour.filled()));
+            chart.draw_series(mine.iter().map(|q| {
+                let style = if q.stays {
+                    colour.stroke_width(3)
+                } else {
+                    colour.filled()
+                };
+                Circle::new((q.coverage, q.rate), POINT_PX, style)
+            }))?;
         }
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
-            .label(format!(
-                "hollow: fewer than {} distinct map cells (stays near its start)",
-                tick(self.few_map_cells)
-            ))
-            .legend(|(x, y)| Circle::new((x + 7, y), POINT_PX, BLACK.stroke_width(3)));
         // Labels right of their points, moved down a line where they would overlap.
         let boxes: Vec<(f64, f64, f64, f64)> = self
             .points
@@ -192,8 +188,46 @@ impl Plot for ScatterPlot {
                 style,
             ))?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
-        Ok(())
+        self.draw_legend(&legend)
+    }
+}
+
+impl ScatterPlot {
+    /// The legend strip: the policies' colours in a row (wrapping), then the hollow mark.
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (w, _) = area.dim_in_pixel();
+        let style =
+            TextStyle::from((FONT, TICK_PX).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+        let line = TICK_PX as i32 + 8;
+        let (mut x, mut y) = (70, 10);
+        let mut entry = |text: &str, mark: ShapeStyle| -> DrawResult {
+            let width = text_width(text, TICK_PX).ceil() as i32 + 2 * POINT_PX + 22;
+            if x + width > w as i32 - 10 && x > 70 {
+                x = 70;
+                y += line;
+            }
+            area.draw(&Circle::new((x + POINT_PX, y), POINT_PX, mark))?;
+            area.draw(&Text::new(
+                text.to_owned(),
+                (x + 2 * POINT_PX + 6, y),
+                style.clone(),
+            ))?;
+            x += width;
+            Ok(())
+        };
+        for (p, name) in self.policies.iter().enumerate() {
+            entry(name, series_colour(p).filled())?;
+        }
+        entry(
+            &format!(
+                "hollow: fewer than {} distinct map cells (stays near its start)",
+                tick(self.few_map_cells)
+            ),
+            BLACK.stroke_width(3),
+        )
     }
 }
 

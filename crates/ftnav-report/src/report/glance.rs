@@ -2,6 +2,7 @@
 //! links to the replays of the most telling episodes, and survival against coverage of
 //! every (policy, fault) in one figure.
 
+use super::sections::{CLAIMS_HEADING, EVALUATION_HEADING};
 use super::summary::{findings, verdict_count, FEW_MAP_CELLS};
 use super::{fig, ReportError};
 use crate::experiment::{PolicyKey, Reproduction};
@@ -33,6 +34,12 @@ pub(super) fn first_screen(
     let g = report.glance();
     let text = g.text();
     text.table(verdicts_table(data)?);
+    text.raw_html(format!(
+        "<p class=\"glance-links\">The claims one by one: <a href=\"#{}\">the claims table</a>; \
+         every number: <a href=\"#{}\">the evaluation tables</a>.</p>\n",
+        anchor(CLAIMS_HEADING),
+        anchor(EVALUATION_HEADING)
+    ));
     let grid_cells = data.sim.reward.grid_cols * data.sim.reward.grid_rows;
     text.paragraph(findings(
         &data.presets,
@@ -40,10 +47,6 @@ pub(super) fn first_screen(
         &data.results,
         grid_cells,
     ));
-    let links = replay_links(run);
-    if !links.is_empty() {
-        text.raw_html(links);
-    }
     if data.results.is_empty() {
         return Ok(());
     }
@@ -88,19 +91,18 @@ pub(super) fn first_screen(
             FEW_MAP_CELLS
         ),
     );
+    let links = replay_links(run);
+    if !links.is_empty() {
+        g.aside().raw_html(links);
+    }
     Ok(())
 }
 
 /// One row per preset: how many of the claims its policies reproduce.
 fn verdicts_table(data: &super::ReproduceData) -> Result<Table, ReportError> {
-    let mut t = Table::new([
-        "preset",
-        "claims reproduced",
-        "not reproduced",
-        "not measured",
-    ]);
+    let mut t = Table::new(["preset", "reproduced", "not reproduced", "not measured"]);
     t.caption(format!(
-        "Verdicts on the paper's claims ({}: the table of claims)",
+        "Verdicts on the paper's {} claims, per training preset",
         data.claims.len()
     ));
     for (i, p) in data.presets.iter().enumerate() {
@@ -113,7 +115,7 @@ fn verdicts_table(data: &super::ReproduceData) -> Result<Table, ReportError> {
             CellClass::Partial
         };
         t.row([
-            Cell::new(format!("{} ({}, {})", p.preset, p.simple, p.fault_tolerant)),
+            Cell::new(p.preset.clone()),
             Cell::marked(format!("{} of {}", n.reproduced, n.total()), class),
             Cell::num(n.not_reproduced.to_string()),
             Cell::num(n.not_measured.to_string()),
@@ -155,7 +157,12 @@ fn episode_words(r: &ScenarioResult, index: u32) -> String {
         return String::new();
     };
     let fate = if e.collided {
-        format!("collides after {} steps", e.steps_survived)
+        let steps = if e.steps_survived == 1 {
+            "step"
+        } else {
+            "steps"
+        };
+        format!("collides after {} {steps}", e.steps_survived)
     } else {
         "survives".to_string()
     };

@@ -58,9 +58,14 @@ pub(super) fn presets(report: &mut HtmlReport, data: &ReproduceData) {
     }
 }
 
+/// The heading of the claims section (the first screen links to it).
+pub(super) const CLAIMS_HEADING: &str = "The paper's claims";
+/// The heading of the evaluation section (the first screen links to it).
+pub(super) const EVALUATION_HEADING: &str = "Evaluation in the test maze";
+
 /// The claims table, a figure and verdict per preset.
 pub(super) fn claims(report: &mut HtmlReport, data: &ReproduceData) -> Result<(), ReportError> {
-    let s = report.section("The paper's claims");
+    let s = report.section(CLAIMS_HEADING);
     s.paragraph(
         "Each claim of the paper beside our figure with each preset's learned policies, \
          with the criterion we use to call it reproduced. Figures are from the test maze.",
@@ -136,7 +141,7 @@ pub(super) fn evaluation(
     dir: &Path,
     data: &ReproduceData,
 ) -> Result<(), ReportError> {
-    let s = report.section("Evaluation in the test maze");
+    let s = report.section(EVALUATION_HEADING);
     s.table(entries_table(
         "Test maze, all policies and fault masks",
         &data.results,
