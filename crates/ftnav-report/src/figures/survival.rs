@@ -194,7 +194,7 @@ impl SurvivalPlot {
             .axis_desc_style((FONT, LABEL_PX))
             .draw()?;
         let half = UNIT * 3 / 10;
-        for (p, name) in self.policies.iter().enumerate() {
+        for p in 0..self.policies.len() {
             let colour = series_colour(p);
             let mine = || {
                 self.bars
@@ -202,15 +202,10 @@ impl SurvivalPlot {
                     .enumerate()
                     .filter(move |(_, b)| b.policy == p)
             };
-            chart
-                .draw_series(mine().map(|(i, b)| {
-                    let c = self.centre(i);
-                    Rectangle::new([(0, c - half), (x_of(b.rate), c + half)], colour.filled())
-                }))?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 14, y + 6)], colour.filled())
-                });
+            chart.draw_series(mine().map(|(i, b)| {
+                let c = self.centre(i);
+                Rectangle::new([(0, c - half), (x_of(b.rate), c + half)], colour.filled())
+            }))?;
         }
         let note = TextStyle::from((FONT, TICK_PX - 1).into_font())
             .pos(Pos::new(HPos::Left, VPos::Center));
@@ -232,7 +227,6 @@ impl SurvivalPlot {
             );
             chart.draw_series(std::iter::once(Text::new(text, (hi + 15, c), note.clone())))?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
         Ok(())
     }
 
@@ -268,21 +262,26 @@ impl SurvivalPlot {
             .draw()?;
         let half = UNIT * 3 / 10;
         let x_of_cells = |c: f64| (c * PER_CELL).round() as i32;
-        for (p, _) in self.policies.iter().enumerate() {
+        for (p, name) in self.policies.iter().enumerate() {
             let colour = series_colour(p);
-            chart.draw_series(
-                self.bars
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, b)| b.policy == p)
-                    .map(|(i, b)| {
-                        let c = self.centre(i);
-                        Rectangle::new(
-                            [(0, c - half), (x_of_cells(b.coverage), c + half)],
-                            colour.filled(),
-                        )
-                    }),
-            )?;
+            chart
+                .draw_series(
+                    self.bars
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, b)| b.policy == p)
+                        .map(|(i, b)| {
+                            let c = self.centre(i);
+                            Rectangle::new(
+                                [(0, c - half), (x_of_cells(b.coverage), c + half)],
+                                colour.filled(),
+                            )
+                        }),
+                )?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 14, y + 6)], colour.filled())
+                });
         }
         let note = TextStyle::from((FONT, TICK_PX - 1).into_font())
             .pos(Pos::new(HPos::Left, VPos::Center));
@@ -295,6 +294,9 @@ impl SurvivalPlot {
                 note.clone(),
             )
         }))?;
+        // The legend sits where the coverage bars leave room: the axis runs to 1.7 times
+        // the longest bar.
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, TICK_PX)?;
         Ok(())
     }
 }

@@ -166,9 +166,11 @@ fn episode_words(r: &ScenarioResult, index: u32) -> String {
     } else {
         "survives".to_string()
     };
+    let plural = |n: u32, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
     format!(
-        "{fate}, {} cells, {} map cells",
-        e.coverage_cells, e.map_cells
+        "{fate}, {}, {}",
+        plural(e.coverage_cells, "cell", "cells"),
+        plural(e.map_cells, "map cell", "map cells")
     )
 }
 
@@ -253,6 +255,57 @@ fn replay_links(run: &Reproduction) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ftnav_learn::eval::Trajectory;
+    use ftnav_sim::coverage::CoverageGrid;
+    use ftnav_sim::faults::FaultScenario;
+    use ftnav_sim::geom::Aabb;
+    use ftnav_sim::record::MoveLog;
+    use ftnav_sim::Vec2;
+
+    /// A result whose recorded episodes (indices 0, 1, 2, …) collided as given.
+    fn recorded_result(policy: &str, collided: &[bool]) -> ScenarioResult {
+        ScenarioResult {
+            policy: policy.into(),
+            scenario: FaultScenario::parse("front").unwrap(),
+            steps_per_episode: 60,
+            step_seconds: 4.0,
+            episodes: Vec::new(),
+            coverage_map: CoverageGrid::new(
+                Aabb::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0)),
+                1,
+                1,
+            ),
+            trajectories: collided
+                .iter()
+                .enumerate()
+                .map(|(i, &collided)| Trajectory {
+                    maze_seed: 2019,
+                    index: i as u32,
+                    collided,
+                    poses: Vec::new(),
+                    readings_at: Vec::new(),
+                })
+                .collect(),
+            move_logs: vec![MoveLog::default(); collided.len()],
+        }
+    }
+
+    #[test]
+    fn the_telling_episode_is_one_the_first_survives_and_the_second_does_not() {
+        let ft = recorded_result("ft", &[true, false, false, false]);
+        let simple = recorded_result("simple", &[true, false, true, true]);
+        // Episode 1: both survive; episode 2: ft survives, simple collides.
+        assert_eq!(telling_episode(&ft, &simple), Some(2));
+        // No such start: the first that ft survives.
+        let safe = recorded_result("simple", &[false; 4]);
+        assert_eq!(telling_episode(&ft, &safe), Some(1));
+        // Nothing survives: the first; nothing recorded: none.
+        let crash = recorded_result("ft", &[true, true]);
+        assert_eq!(telling_episode(&crash, &simple), Some(0));
+        assert_eq!(telling_episode(&recorded_result("ft", &[]), &simple), None);
+        assert_eq!(recorded(&simple, 3), Some(3));
+        assert_eq!(recorded(&simple, 9), None);
+    }
 
     #[test]
     fn fault_initials_are_short_and_distinct_for_the_masks() {
