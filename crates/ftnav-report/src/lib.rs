@@ -7,10 +7,10 @@
 //! | [`stats`] | Wilson intervals, quantiles, histograms, bootstrap intervals, two-sample tests |
 //! | [`claims`] | the paper's claims checked against our figures; comparisons with tests and effect sizes |
 //! | [`experiment`] | the study of `ftnav reproduce` as data (policies, presets, scenarios, sizes, comparisons) and its run |
-//! | [`report`] | the data, figures and HTML page of `ftnav reproduce` |
+//! | [`report`] | the data, figures and HTML page of `ftnav reproduce`, and its findings in words ([`report::summary`]) |
 //! | [`results`] | the per-(policy, fault) summaries of `results.json` and `episodes.csv` |
-//! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival bars (SVG + PNG) |
-//! | [`html`] | the self-contained HTML report |
+//! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival beside coverage, survival against coverage, the policies × faults grid (SVG + PNG) |
+//! | [`html`] | the self-contained HTML report (first screen, folded blocks, sortable and filterable tables) |
 //! | [`replay`] | recorded episodes (`replay.json`) and the interactive replay viewer |
 
 pub mod claims;

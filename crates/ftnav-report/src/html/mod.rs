@@ -310,7 +310,7 @@ nav{background:#f6f6f6;padding:.5em 1em;border-radius:4px}nav ul{margin:.2em 0}\
 table{border-collapse:collapse;margin:1em 0}caption{caption-side:top;text-align:left;\
 font-weight:600;padding-bottom:.3em}th,td{border:1px solid #bbb;padding:.25em .6em;\
 text-align:left;vertical-align:top}th{background:#eee}\
-td.num{text-align:right;font-variant-numeric:tabular-nums}\
+td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\
 td.reproduced{background:#dcf1d8}td.not-reproduced{background:#f8d7d4}\
 td.partial{background:#fbefc9}\
 figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;display:block}\
