@@ -141,6 +141,10 @@ static void put_hex32(uint32_t v)
 int main(void)
 {
     static ftnav_state state;
+    static ftnav_detector detector;
+    volatile uint8_t trusted_sink;
+    int16_t held_left = 0, held_right = 0;
+    uint32_t held_ms = 0;
     uint16_t i;
     uint32_t overhead, t0;
     char *p;
@@ -170,9 +174,26 @@ int main(void)
         obs.encoders[1] = r.encoders[1];
         obs.compass = r.compass;
         start = cycles();
-        if (r.reset) ftnav_reset(&state);
+        if (r.reset) {
+            ftnav_reset(&state);
+            ftnav_detector_reset(&detector);
+            held_left = held_right = 0;
+            held_ms = 0;
+        }
+        {
+            /* The detector runs on every reading, as on the robot (its xi-hat is not fed
+               to the policy here: the recorded observations carry their own xi). */
+            uint32_t mm[3];
+            uint8_t trusted[3];
+            for (k = 0; k < 3; ++k) mm[k] = ftnav_to_mm(obs.ranges_m[k]);
+            ftnav_detector_update(&detector, mm, held_left, held_right, held_ms, trusted);
+            trusted_sink = (uint8_t)(trusted[0] | (trusted[1] << 1) | (trusted[2] << 2));
+        }
         ftnav_step(&state, &obs, &cmd);
         spent = cycles() - start - overhead;
+        held_left = cmd.left;
+        held_right = cmd.right;
+        held_ms = cmd.hold_ms;
         memcpy(&bits, &cmd.margin, sizeof bits);
         put('R');
         put_num(i);
@@ -186,6 +207,7 @@ int main(void)
     }
     for (p = &__heap_start; p < (char *)RAMEND && *p == (char)0xa5; ++p) {
     }
+    (void)trusted_sink;
     put('S');
     put_num((long)((char *)RAMEND - p + 1));
     put_str("\nE\n");
@@ -218,6 +240,167 @@ pub fn test_firmware(calls: &[FirmwareCall]) -> String {
     }
     s.push_str(FIRMWARE_TAIL);
     s
+}
+
+/// The detector firmware: recorded detector inputs in flash; for each it prints
+/// `D <index> <ξ̂ bits: right 1, front 2, left 4> <cycles>` (the update alone), then `E`.
+pub fn detector_firmware(calls: &[crate::record::DetectorCall]) -> String {
+    let mut s = String::from(
+        "#include <avr/interrupt.h>\n#include <avr/io.h>\n#include <avr/pgmspace.h>\n\
+         #include <avr/sleep.h>\n#include <stdlib.h>\n#include <string.h>\n\n\
+         #include \"ftnav_policy.h\"\n\n\
+         typedef struct {\n    uint32_t mm[3];\n    uint32_t held_ms;\n    int16_t left;\n\
+         \x20   int16_t right;\n    uint8_t reset;\n} record;\n\n\
+         static const record RECORDS[] PROGMEM = {\n",
+    );
+    for c in calls {
+        let _ = writeln!(
+            s,
+            "    {{{{{}UL, {}UL, {}UL}}, {}UL, {}, {}, {}}},",
+            c.readings_mm[0],
+            c.readings_mm[1],
+            c.readings_mm[2],
+            c.held_ms,
+            c.command[0],
+            c.command[1],
+            u8::from(c.reset)
+        );
+    }
+    s.push_str(DETECTOR_FIRMWARE_TAIL);
+    s
+}
+
+/// The detector firmware after its records: timer, UART and `main`.
+const DETECTOR_FIRMWARE_TAIL: &str = r#"};
+
+static volatile uint16_t overflows;
+
+ISR(TIMER1_OVF_vect) { ++overflows; }
+
+static uint32_t cycles(void)
+{
+    uint8_t sreg = SREG;
+    uint16_t t, o;
+    cli();
+    t = TCNT1;
+    o = overflows;
+    if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o;
+    SREG = sreg;
+    return ((uint32_t)o << 16) | t;
+}
+
+static void put(char c)
+{
+    while (!(UCSR0A & _BV(UDRE0))) {
+    }
+    UDR0 = c;
+}
+
+static void put_num(long v)
+{
+    char buf[12];
+    char *p = buf;
+    ltoa(v, buf, 10);
+    put(' ');
+    while (*p) put(*p++);
+}
+
+int main(void)
+{
+    static ftnav_detector detector;
+    uint16_t i;
+    uint32_t overhead, t0;
+    UCSR0A = _BV(U2X0);
+    UBRR0 = 16;
+    UCSR0B = _BV(TXEN0);
+    TCCR1A = 0;
+    TCCR1B = _BV(CS10);
+    TIMSK1 = _BV(TOIE1);
+    sei();
+    t0 = cycles();
+    overhead = cycles() - t0;
+    ftnav_detector_reset(&detector);
+    for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
+        record r;
+        uint8_t trusted[3];
+        uint32_t start, spent;
+        memcpy_P(&r, &RECORDS[i], sizeof r);
+        if (r.reset) ftnav_detector_reset(&detector);
+        start = cycles();
+        ftnav_detector_update(&detector, r.mm, r.left, r.right, r.held_ms, trusted);
+        spent = cycles() - start - overhead;
+        put('D');
+        put_num(i);
+        put_num(trusted[0] | (trusted[1] << 1) | (trusted[2] << 2));
+        put_num((long)spent);
+        put('\n');
+    }
+    put('E');
+    put('\n');
+    while (!(UCSR0A & _BV(TXC0))) {
+    }
+    cli();
+    sleep_enable();
+    sleep_cpu();
+    return 0;
+}
+"#;
+
+/// Runs the detector firmware in simavr; returns ξ̂ bits and cycles of every update.
+pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, String> {
+    let out = Command::new("timeout")
+        .arg(timeout_s.to_string())
+        .args(["simavr", "-m", "atmega328p", "-f", "16000000"])
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("simavr: {e}"))?;
+    let text =
+        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    let mut rows = Vec::new();
+    let mut complete = false;
+    for line in strip_ansi(&text).lines() {
+        let f: Vec<&str> = line
+            .trim()
+            .trim_end_matches('.')
+            .split_whitespace()
+            .collect();
+        match f.first() {
+            Some(&"D") if f.len() == 4 => {
+                let bits = f[2].parse().map_err(|_| format!("bad line {line}"))?;
+                let cycles = f[3].parse().map_err(|_| format!("bad line {line}"))?;
+                rows.push((bits, cycles));
+            }
+            Some(&"E") => complete = true,
+            _ => {}
+        }
+    }
+    if complete {
+        Ok(rows)
+    } else {
+        Err(format!(
+            "simavr (exit {:?}) did not finish:\n{}",
+            out.status.code(),
+            text.chars().take(2000).collect::<String>()
+        ))
+    }
+}
+
+/// simavr's UART echo without its ANSI colour sequences.
+fn strip_ansi(text: &str) -> String {
+    let mut clean = String::with_capacity(text.len());
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            clean.push(c);
+        }
+    }
+    clean
 }
 
 /// Flash and static RAM of an AVR executable, from `avr-size` (Berkeley format): flash =
@@ -296,20 +479,7 @@ pub fn simulate(elf: &Path, timeout_s: u32) -> Result<FirmwareRun, String> {
 
 /// Reads simavr's echo of the UART; `None` unless the run reached its end line.
 pub fn parse_uart(text: &str) -> Option<FirmwareRun> {
-    let mut clean = String::with_capacity(text.len());
-    let mut chars = text.chars();
-    while let Some(c) = chars.next() {
-        if c == '\u{1b}' {
-            // Skip an ANSI colour sequence: ESC [ ... m.
-            for d in chars.by_ref() {
-                if d == 'm' {
-                    break;
-                }
-            }
-        } else {
-            clean.push(c);
-        }
-    }
+    let clean = strip_ansi(text);
     let mut run = FirmwareRun::default();
     let mut complete = false;
     for line in clean.lines() {

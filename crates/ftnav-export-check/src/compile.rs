@@ -5,11 +5,13 @@ use ftnav_export::GeneratedFile;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// A test-only C file compiled with the generated ones: the size of the caller-owned
-/// state, so that Rust can allocate it without knowing its fields.
+/// A test-only C file compiled with the generated ones: the sizes of the caller-owned
+/// policy state and detector, so that Rust can allocate them without knowing their fields.
 pub const SHIM: &str = "#include <stddef.h>\n#include \"ftnav_policy.h\"\n\
 size_t ftnav_state_size(void);\n\
-size_t ftnav_state_size(void) { return sizeof(ftnav_state); }\n";
+size_t ftnav_state_size(void) { return sizeof(ftnav_state); }\n\
+size_t ftnav_detector_size(void);\n\
+size_t ftnav_detector_size(void) { return sizeof(ftnav_detector); }\n";
 
 /// The flags every compile of the generated C uses: warnings are errors.
 pub const STRICT: [&str; 4] = ["-std=c99", "-Wall", "-Wextra", "-Werror"];

@@ -184,3 +184,88 @@ impl CFloatFn {
         unsafe { (self.0)(x) }
     }
 }
+
+type DetectorResetFn = unsafe extern "C" fn(*mut c_void);
+type DetectorUpdateFn = unsafe extern "C" fn(*mut c_void, *const u32, i16, i16, u32, *mut u8);
+
+/// The generated online fault detector (`ftnav_detector_reset`, `ftnav_detector_update`)
+/// with its own caller-owned state.
+#[derive(Debug)]
+pub struct CDetector {
+    reset: DetectorResetFn,
+    update: DetectorUpdateFn,
+    state: Vec<u64>,
+}
+
+// SAFETY: the functions touch only the state buffer passed to them.
+unsafe impl Send for CDetector {}
+
+impl CDetector {
+    /// Loads the detector from a library built by [`crate::compile::host_library`]; its
+    /// state is `ftnav_detector_size()` bytes (from the shim).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
+        // SAFETY: a valid NUL-terminated path; the library has no constructors.
+        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
+        if handle.is_null() {
+            return Err(last_error());
+        }
+        let sym = |name: &str| -> Result<*mut c_void, String> {
+            let c_name = CString::new(name).expect("no NUL in symbol names");
+            // SAFETY: a live handle and a valid symbol name.
+            let p = unsafe { dlsym(handle, c_name.as_ptr()) };
+            if p.is_null() {
+                Err(format!("{name}: {}", last_error()))
+            } else {
+                Ok(p)
+            }
+        };
+        // SAFETY: the symbols are the generated functions, whose C signatures are the
+        // function-pointer types above (and the shim's size function).
+        let (reset, update, size) = unsafe {
+            (
+                std::mem::transmute::<*mut c_void, DetectorResetFn>(sym("ftnav_detector_reset")?),
+                std::mem::transmute::<*mut c_void, DetectorUpdateFn>(sym("ftnav_detector_update")?),
+                std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_detector_size")?),
+            )
+        };
+        // SAFETY: `ftnav_detector_size` takes nothing and returns sizeof(ftnav_detector).
+        let bytes = unsafe { size() };
+        let mut d = CDetector {
+            reset,
+            update,
+            state: vec![0; bytes.div_ceil(8).max(1)],
+        };
+        d.reset_state();
+        Ok(d)
+    }
+
+    /// `ftnav_detector_reset`.
+    pub fn reset_state(&mut self) {
+        // SAFETY: the buffer holds at least sizeof(ftnav_detector) bytes, 8-byte aligned.
+        unsafe { (self.reset)(self.state.as_mut_ptr().cast()) }
+    }
+
+    /// `ftnav_detector_update`: ξ̂ after one reading.
+    pub fn update(
+        &mut self,
+        readings_mm: [u32; 3],
+        left: i16,
+        right: i16,
+        held_ms: u32,
+    ) -> [u8; 3] {
+        let mut trusted = [0u8; 3];
+        // SAFETY: as in `reset_state`; the arrays have three elements, as the C expects.
+        unsafe {
+            (self.update)(
+                self.state.as_mut_ptr().cast(),
+                readings_mm.as_ptr(),
+                left,
+                right,
+                held_ms,
+                trusted.as_mut_ptr(),
+            )
+        };
+        trusted
+    }
+}

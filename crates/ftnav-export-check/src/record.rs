@@ -181,3 +181,93 @@ fn record_fault_tolerant(
         obs = s.observation;
     }
 }
+
+/// One reading as the online fault detector takes it, and the ξ̂ the simulator's detector
+/// gave at that reading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DetectorCall {
+    /// Forget everything before this reading (the first reading of an episode).
+    pub reset: bool,
+    /// The readings, whole millimetres (right, front, left).
+    pub readings_mm: [u32; 3],
+    /// The command held since the previous reading (left, right).
+    pub command: [i32; 2],
+    /// How long it was held, milliseconds.
+    pub held_ms: u32,
+    /// The simulator's ξ̂ after this reading (`true` = trusted).
+    pub trusted: [bool; 3],
+}
+
+/// The scenarios of the recorded detector inputs: every way the detector's flags rise and
+/// fall (dead, recovering, stuck, frozen from a later step, heavy dropout, bursts, none).
+pub const DETECTOR_SCENARIOS: [&str; 7] = [
+    "none",
+    "front",
+    "dead:front@10..20",
+    "stuck:left=0.5",
+    "freeze:right@5",
+    "dropout:front=0.5",
+    "intermittent:left=0.5+noise:front=0.2",
+];
+
+/// Records the detector's inputs and outputs over `episodes` episodes per scenario of
+/// [`DETECTOR_SCENARIOS`] in the test maze, driven by a rule that turns away from a near
+/// wall ahead, with moves of 1 s and 4 s, turns on the spot and pauses (no motion).
+pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
+    let sim = SimConfig::default();
+    let world = Arc::new(
+        sim.world
+            .build(&sim.maze, TEST_MAZE_SEED)
+            .expect("the test maze builds"),
+    );
+    let mut env = Env::new(sim).expect("the default configuration is valid");
+    env.set_world(world);
+    let mut calls = Vec::new();
+    for (n, name) in DETECTOR_SCENARIOS.iter().enumerate() {
+        let spec = FaultScenario::parse(name)
+            .expect("built-in scenarios parse")
+            .spec;
+        for e in 0..episodes {
+            let opts = ResetOptions {
+                faults: spec.clone(),
+                ..ResetOptions::from_seed(derive_seed(EVAL_SEED, &[n as u64, u64::from(e)]))
+            };
+            let first = env
+                .reset_with(&opts)
+                .expect("the test maze has room to start");
+            let mut push = |reading: &ftnav_sim::env::Info, command: [i32; 2], ms: u32, reset| {
+                calls.push(DetectorCall {
+                    reset,
+                    readings_mm: reading.readings.map(ftnav_sim::detect::to_mm),
+                    command,
+                    held_ms: ms,
+                    trusted: reading.detected,
+                });
+            };
+            push(&env.last_step().info, [0, 0], 0, true);
+            let mut obs = first;
+            for k in 0..60u32 {
+                let cmd = if k % 7 == 6 {
+                    WheelCommand::new(0, 0)
+                } else if obs.ranges[1] < 0.12 {
+                    WheelCommand::new(15, -15)
+                } else {
+                    WheelCommand::new(30, 30)
+                };
+                let seconds = if k % 2 == 0 { 1.0 } else { 4.0 };
+                let s: Step = env.step_for(cmd, seconds);
+                push(
+                    &s.info,
+                    [cmd.left, cmd.right],
+                    (seconds * 1000.0) as u32,
+                    false,
+                );
+                if s.done() {
+                    break;
+                }
+                obs = s.observation;
+            }
+        }
+    }
+    calls
+}

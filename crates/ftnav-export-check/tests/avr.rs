@@ -6,7 +6,10 @@
 //!   16 MHz), prints the commands over the emulated UART, and they match the host build of
 //!   the same C; Timer1 counts the cycles of every call: a full policy step (one call of
 //!   the simple policy; perception, fusion and movement networks, four calls, of the
-//!   fault-tolerant one) takes at most 50 ms at 16 MHz on every recorded step;
+//!   fault-tolerant one), with the online fault detector run on every reading, takes at
+//!   most 50 ms at 16 MHz on every recorded step;
+//! - the online fault detector in simavr gives the simulator's ξ̂ on recorded reading
+//!   sequences;
 //! - the Arduino sketch compiles for the ATmega328P against a minimal stand-in of the
 //!   Arduino core (`tests/arduino-shim/`).
 //!
@@ -15,11 +18,12 @@
 
 use ftnav_export::{export, Target};
 use ftnav_export_check::avr::{
-    avr_flags, build, simulate, size, test_firmware, FirmwareCall, F_CPU, SIZE_PROBE,
+    avr_flags, build, detector_firmware, simulate, simulate_detector, size, test_firmware,
+    FirmwareCall, F_CPU, SIZE_PROBE,
 };
 use ftnav_export_check::compile::{host_library, run, write_files};
 use ftnav_export_check::ffi::{CLibrary, CPolicyState};
-use ftnav_export_check::record::record;
+use ftnav_export_check::record::{detector_calls, record};
 use ftnav_export_check::{in_ci, scratch_dir, shipped_policies, workspace_root};
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_sim::faults::FaultScenario;
@@ -251,4 +255,42 @@ fn the_arduino_sketch_compiles_for_the_atmega328p() {
         ));
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+#[test]
+fn the_emulated_atmega328p_detector_gives_the_simulators_xi_hat() {
+    if !tools() {
+        return;
+    }
+    let calls = detector_calls(1);
+    assert!(
+        calls.iter().any(|c| c.trusted != [true; 3]),
+        "nothing flagged"
+    );
+    let path = workspace_root().join("policies/simple.json");
+    let dir = scratch_dir("avr-detector");
+    exported(&path, Target::C, &dir);
+    let elf = build(&dir, &detector_firmware(&calls), "detector").unwrap_or_else(|e| panic!("{e}"));
+    let got = simulate_detector(&elf, 600).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(got.len(), calls.len(), "every reading printed");
+    for (k, ((bits, _), c)) in got.iter().zip(&calls).enumerate() {
+        let want = c
+            .trusted
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| u8::from(t) << i)
+            .sum::<u8>();
+        assert_eq!(
+            *bits, want,
+            "reading {k}: AVR ξ̂ bits against the simulator's"
+        );
+    }
+    let max = got.iter().map(|g| g.1).max().unwrap();
+    report(&format!(
+        "avr detector: {} readings in simavr give the simulator's ξ̂; one update takes at most \
+         {max} cycles = {:.3} ms at 16 MHz",
+        calls.len(),
+        1000.0 * max as f64 / F_CPU as f64
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -6,13 +6,17 @@
 //!   at every call, except where the Rust value lies within 1e-4 of a rounding or arg-max
 //!   boundary (those are counted and reported);
 //! - closed loop: 1,001 evaluation episodes (143 per mask) driven by the C through FFI
-//!   must reproduce the Rust episodes (steps survived and distance) in at least 99 %.
+//!   must reproduce the Rust episodes (steps survived and distance) in at least 99 %;
+//! - the online fault detector: on recorded reading sequences (every way its flags rise
+//!   and fall) the generated C gives the simulator's ξ̂ at every reading.
 
 use ftnav_export::{export, Target};
 use ftnav_export_check::compile::{host_library, write_files};
 use ftnav_export_check::cpolicy::CPolicy;
-use ftnav_export_check::ffi::{CLibrary, CPolicyState};
-use ftnav_export_check::record::{record, test_env, EVAL_SEED, TEST_MAZE_SEED};
+use ftnav_export_check::ffi::{CDetector, CLibrary, CPolicyState};
+use ftnav_export_check::record::{
+    detector_calls, record, test_env, DetectorCall, EVAL_SEED, TEST_MAZE_SEED,
+};
 use ftnav_export_check::{scratch_dir, shipped_policies, workspace_root};
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
 use ftnav_learn::policy::file::PolicyFile;
@@ -185,4 +189,66 @@ fn the_generated_tanh_is_within_4e_7_of_tanh() {
         table.call(0.0),
         0.0f32.tanh().abs().min(table.call(0.0).abs())
     );
+}
+
+/// The Rust detector on the recorded inputs: ξ̂ after every reading.
+fn rust_detector(calls: &[DetectorCall]) -> Vec<[bool; 3]> {
+    use ftnav_sim::detect::{DetectorParams, FaultDetector};
+    let max = ftnav_sim::env::SimConfig::default().sensors.max_range;
+    let mut d = FaultDetector::new(DetectorParams::default(), max);
+    calls
+        .iter()
+        .map(|c| {
+            if c.reset {
+                d.reset();
+            }
+            d.update(c.readings_mm, c.command, c.held_ms)
+        })
+        .collect()
+}
+
+#[test]
+fn the_c_detector_gives_the_simulators_xi_hat_on_recorded_readings() {
+    let calls = detector_calls(4);
+    assert!(calls.len() > 1000, "{} calls", calls.len());
+    // The recorded ξ̂ is what the Rust detector gives on the recorded inputs.
+    let rust = rust_detector(&calls);
+    for (k, (c, r)) in calls.iter().zip(&rust).enumerate() {
+        assert_eq!(c.trusted, *r, "reading {k}: the simulator's ξ̂");
+    }
+    // Every flag rises and falls somewhere in the recording.
+    for i in 0..3 {
+        assert!(rust.iter().any(|t| !t[i]), "sensor {i} never flagged");
+    }
+    let released = rust.windows(2).any(|w| !w[0][1] && w[1][1]);
+    assert!(
+        released,
+        "the recovering front sensor is never trusted again"
+    );
+    for path in shipped_policies() {
+        let file = PolicyFile::load(&path).unwrap();
+        let files = export(&file, &path.display().to_string(), Target::C).unwrap();
+        let dir = scratch_dir("detector");
+        write_files(&dir, &files).unwrap();
+        let lib = host_library(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let mut c = CDetector::load(&lib).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        for (k, (call, want)) in calls.iter().zip(&rust).enumerate() {
+            if call.reset {
+                c.reset_state();
+            }
+            let got = c.update(
+                call.readings_mm,
+                call.command[0] as i16,
+                call.command[1] as i16,
+                call.held_ms,
+            );
+            assert_eq!(got, want.map(u8::from), "{}: reading {k}", path.display());
+        }
+        report(&format!(
+            "{}: the C detector gives the Rust ξ̂ at all {} readings",
+            path.display(),
+            calls.len()
+        ));
+    }
 }

@@ -59,14 +59,16 @@ const float PWM_PER_UNIT = 1.0f;
 const uint8_t PWM_OFFSET = 30;
 
 // ---------------------------------------------------------------------------------------
-// Ultrasonic timing and dead sensors. A reading without an echo within ECHO_TIMEOUT_US
+// Ultrasonic timing and faulty sensors. A reading without an echo within ECHO_TIMEOUT_US
 // (4 m there and back at 343 m/s: 23.3 ms) reads FTNAV_MAX_RANGE_M, as a dead sensor does
-// in ftnav. A sensor is marked dead (xi = 0) after DEAD_AFTER_MISSES readings in a row
-// without an echo (at one reading per second, 10 s), and working again at its next echo.
-// In ftnav's mazes every working sensor sees a wall within 4 m; in a larger room raise it.
+// in ftnav. Which sensors to trust (xi) comes from ftnav's online fault detector, compiled
+// into ftnav_policy.c (ftnav_detector_update): it flags a sensor that stops hearing echoes
+// (three readings in a row without one) and one whose reading does not change while the
+// robot moves (stuck or frozen), exactly as the simulator does; an untrusted sensor's
+// range reaches the policy as FTNAV_MAX_RANGE_M. Its thresholds are FTNAV_DET_* in
+// ftnav_policy.h. In a room with walls farther than 4 m, healthy sensors miss echoes too.
 const unsigned long ECHO_TIMEOUT_US = 23300UL;
 const float METRES_PER_ECHO_US = 0.0001715f; // half of 343 m/s, per microsecond
-const uint8_t DEAD_AFTER_MISSES = 10;
 const unsigned int SENSOR_GAP_MS = 10; // pause between sensors against cross-talk
 
 // Run time: stop the motors after RUN_MS (0: run until reset). The paper's arena runs
@@ -80,7 +82,8 @@ const unsigned long START_DELAY_MS = 2000UL;
 static ftnav_state policy;
 static ftnav_observation observation;
 static ftnav_command command;
-static uint8_t misses[3];
+static ftnav_detector detector;
+static unsigned long held_ms;
 static unsigned long started_ms;
 
 static float read_range_m(uint8_t pin)
@@ -130,19 +133,23 @@ static float compass_heading_rad()
 static void measure()
 {
     const uint8_t pins[3] = {RIGHT_SENSOR_PIN, FRONT_SENSOR_PIN, LEFT_SENSOR_PIN};
+    float ranges[3];
+    uint32_t readings_mm[3];
+    uint8_t trusted[3];
     for (uint8_t i = 0; i < 3; ++i) {
         float r = read_range_m(pins[i]);
         if (r < 0.0f || r > FTNAV_MAX_RANGE_M) {
             r = FTNAV_MAX_RANGE_M;
-            if (misses[i] < 255) {
-                ++misses[i];
-            }
-        } else {
-            misses[i] = 0;
         }
-        observation.ranges_m[i] = r;
-        observation.working[i] = misses[i] >= DEAD_AFTER_MISSES ? 0 : 1;
+        ranges[i] = r;
+        readings_mm[i] = ftnav_to_mm(r);
         delay(SENSOR_GAP_MS);
+    }
+    ftnav_detector_update(&detector, readings_mm, command.left, command.right,
+                          (uint32_t)held_ms, trusted);
+    for (uint8_t i = 0; i < 3; ++i) {
+        observation.working[i] = trusted[i];
+        observation.ranges_m[i] = trusted[i] ? ranges[i] : FTNAV_MAX_RANGE_M;
     }
     observation.compass = compass_heading_rad();
     observation.encoders[0] = (float)command.left;
@@ -181,8 +188,10 @@ void setup()
     compass_begin();
     delay(START_DELAY_MS);
     ftnav_reset(&policy);
+    ftnav_detector_reset(&detector);
     command.left = 0;
     command.right = 0;
+    held_ms = 0;
     measure();
     started_ms = millis();
 }
@@ -204,5 +213,6 @@ void loop()
     unsigned long since = millis();
     while (millis() - since < command.hold_ms) {
     }
+    held_ms = millis() - since;
     measure();
 }

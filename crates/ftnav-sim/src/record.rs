@@ -114,6 +114,11 @@ impl MoveLog {
     }
 }
 
+/// The default of a ξ field missing from an older move log: every sensor trusted.
+fn all_true() -> [bool; 3] {
+    [true; 3]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,8 +137,4 @@ mod tests {
             assert!((x - want).abs() < 1e-12, "{x} vs {want}");
         }
     }
-}
-
-fn all_true() -> [bool; 3] {
-    [true; 3]
 }

@@ -146,6 +146,7 @@ pub(super) fn header_text(p: &PolicySummary) -> String {
          \x20                           step, or the gap between the two best movement scores */\n\
          }} ftnav_command;\n\
          \n\
+         {detector}\
          /** Everything the policy remembers between calls; owned by the caller. */\n\
          {state}\
          \n\
@@ -161,6 +162,10 @@ pub(super) fn header_text(p: &PolicySummary) -> String {
          \n\
          #endif /* FTNAV_POLICY_H */\n",
         arch = arch.name(),
+        detector = super::detector::header_part(
+            &ftnav_sim::detect::DetectorParams::default(),
+            p.max_range
+        ),
         max_range = c_float(p.max_range),
         max_cmd = MAX_COMMAND as i32,
         spu = c_float(p.speed_per_unit),

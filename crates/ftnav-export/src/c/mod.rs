@@ -16,10 +16,12 @@
 //! | `mod.rs` | the layers of each architecture, the provenance comment, weight arrays, [`header`] and [`source`] |
 //! | `header.rs` | the text of `ftnav_policy.h` |
 //! | `common.rs` | the C helpers both architectures share (dense layers, rounding, the tanh table) |
+//! | `detector.rs` | the online fault detector of `ftnav_sim::detect` in C (both architectures) |
 //! | `simple.rs` | the simple policy's `ftnav_step` |
 //! | `fault_tolerant.rs` | the folded fusion layer and the fault-tolerant policy's state machine |
 
 mod common;
+mod detector;
 mod fault_tolerant;
 mod header;
 mod simple;
@@ -202,6 +204,7 @@ pub fn source(p: &PolicySummary) -> String {
         Architecture::Simple => simple_step(&mut s, &nets),
         Architecture::FaultTolerant => fault_tolerant_step(&mut s, &nets),
     }
+    s.push_str(detector::SOURCE);
     s
 }
 

@@ -267,6 +267,7 @@ mod tests {
         ScenarioResult {
             policy: policy.into(),
             scenario: FaultScenario::parse("front").unwrap(),
+            xi: Default::default(),
             steps_per_episode: 60,
             step_seconds: 4.0,
             episodes: Vec::new(),

@@ -7,6 +7,7 @@
 //! | [`summary`] | what the study found in words made from its numbers |
 //! | `sections.rs` | one function per section of `report.html` |
 
+mod faults;
 mod glance;
 mod sections;
 pub mod summary;
@@ -319,7 +320,9 @@ pub fn write_report(study: &Study, run: &Reproduction, out: &Path) -> Result<(),
     sections::comparisons(&mut report, &dir, study, run)?;
     sections::training(&mut report, &dir, study, &run.data)?;
     sections::transfer(&mut report, &dir, study, run)?;
+    faults::told_and_detected(&mut report, run)?;
     sections::robustness(&mut report, &dir, study, &run.data)?;
+    faults::realistic(&mut report, &dir, run)?;
     crate::replay::add_report_section(
         &mut report,
         &crate::replay::ReplayData::from_reproduction(run),

@@ -606,8 +606,9 @@ pub(super) fn robustness(
     debug_assert_eq!(study.robustness_scenarios().len(), ROBUSTNESS_FAULTS.len());
     let (sensor_faults, sensor, motors) = fault_types(&study.robustness_scenarios());
     s.paragraph(format!(
-        "Every policy against every fault type on the {sensor} sensor ({}) and {}; undetected \
-         faults leave ξ = 1. Test maze.",
+        "Every policy against every fault type on the {sensor} sensor ({}) and {}; each policy \
+         with its preset's ξ (the paper preset's told by the simulator, the others' from the \
+         online detector). Test maze.",
         sensor_faults.join(", "),
         motors.join(", ")
     ));
