@@ -120,10 +120,13 @@ impl Preset {
         }
     }
 
-    /// The simulator configuration training runs in (the reward lives here), and the one
-    /// the preset's policies are evaluated in apart from the reward ([`Preset::eval_config`]).
+    /// The simulator configuration training runs in (the reward lives here). Both presets
+    /// train with ξ told (`oracle`): trained with the detector in the loop on the seven
+    /// masks, the `ftnav` fault-tolerant policy came out worse with ξ detected than the
+    /// one trained told (docs/DECISIONS.md, "Fault lifecycle, online fault detection").
     pub fn sim_config(self, architecture: Architecture) -> SimConfig {
-        let mut sim = self.eval_config();
+        let mut sim = SimConfig::default();
+        sim.detection.xi = XiMode::Oracle;
         if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
             sim.reward.collision_penalty = 400.0;
             sim.reward.new_map_cell_reward = 1.0;
@@ -132,9 +135,9 @@ impl Preset {
         sim
     }
 
-    /// Where the preset's policies take their working-sensor flags ξ from: the paper's
-    /// protocol tells them (`oracle`); ftnav's policies use the online detector (`detected`),
-    /// in training and in evaluation.
+    /// Where the preset's policies take their working-sensor flags ξ from when they are
+    /// evaluated: the paper's protocol tells them (`oracle`); ftnav's policies use the
+    /// online detector (`detected`), as a robot would.
     pub fn xi(self) -> XiMode {
         match self {
             Preset::Paper => XiMode::Oracle,
@@ -194,6 +197,8 @@ mod tests {
             let mut paper_sim = SimConfig::default();
             paper_sim.detection.xi = XiMode::Oracle;
             assert_eq!(Preset::Paper.sim_config(arch), paper_sim);
+            assert_eq!(Preset::Paper.eval_config(), paper_sim);
+            assert_eq!(Preset::Ftnav.eval_config(), SimConfig::default());
         }
     }
 

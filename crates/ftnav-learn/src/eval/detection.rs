@@ -194,6 +194,30 @@ mod tests {
     }
 
     #[test]
+    fn pooling_two_scenarios_counts_each_sensor_by_its_own_spec() {
+        let front = FaultSpec::parse("dead:front").unwrap();
+        let left = FaultSpec::parse("dead:left").unwrap();
+        let a = [episode(
+            60,
+            false,
+            [healthy(100, 0), faulty(0, Some(2)), healthy(100, 1)],
+        )];
+        let b = [episode(
+            60,
+            false,
+            [healthy(100, 0), healthy(100, 0), faulty(0, Some(4))],
+        )];
+        let s = DetectionSummary::pooled([(&front, &a[..]), (&left, &b[..])]);
+        assert_eq!(s.faulty_pairs, 2);
+        assert_eq!(s.flagged_fraction, Some(1.0));
+        assert_eq!(s.delay_readings.unwrap().median, 2.0);
+        assert_eq!(s.delay_readings.unwrap().p90, 4.0);
+        // Healthy: right and left of `a`, right and front of `b`.
+        assert_eq!(s.healthy_readings, 400);
+        assert_eq!(s.false_alarms_per_1000, Some(2.5));
+    }
+
+    #[test]
     fn nothing_to_measure_is_none() {
         let s = DetectionSummary::of(&FaultSpec::healthy(), &[]);
         assert_eq!(s.flagged_fraction, None);
