@@ -1,64 +1,9 @@
 //! `ftnav`: learn and test fault-tolerant navigation behaviours for small robots.
 //!
-//! A thin layer over the library crates: it parses the command line into validated
-//! settings, runs the command, and maps errors to exit codes (2: bad input, 1: failure).
+//! The binary: [`ftnav_cli::run`] on the process's arguments.
 
-mod cli;
-mod commands;
-mod error;
-mod output;
-mod progress;
-
-use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match cli::Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            // --help and --version are not errors.
-            if !e.use_stderr() {
-                let _ = e.print();
-                return ExitCode::SUCCESS;
-            }
-            // One line, naming the flag: clap's `error:` line without its usage and tips.
-            eprintln!("{}", one_line(&e.to_string()));
-            return ExitCode::from(2);
-        }
-    };
-    match commands::run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            // An interrupted command has already said how to continue.
-            if !matches!(e, error::CliError::Interrupted) {
-                eprintln!("error: {e}");
-            }
-            ExitCode::from(e.exit_code())
-        }
-    }
-}
-
-/// clap's error as one line: its `error:` line, with the list that follows a trailing
-/// colon (the missing arguments) or the possible values joined onto it.
-fn one_line(text: &str) -> String {
-    let mut lines = text.lines().skip_while(|l| !l.starts_with("error:"));
-    let Some(first) = lines.next() else {
-        return "error: a command is needed: bench, eval, train, reproduce or export (see ftnav --help)".into();
-    };
-    if !first.ends_with(':') {
-        // Keep what is allowed, when clap lists it below.
-        return match text
-            .lines()
-            .map(str::trim)
-            .find(|l| l.starts_with("[possible values:"))
-        {
-            Some(values) => format!("{first} {values}"),
-            None => first.to_string(),
-        };
-    }
-    let items: Vec<&str> = lines
-        .take_while(|l| !l.trim().is_empty())
-        .map(str::trim)
-        .collect();
-    format!("{first} {}", items.join(", "))
+    ExitCode::from(ftnav_cli::run(std::env::args_os()))
 }
