@@ -136,11 +136,27 @@ impl FaultTolerantPolicy {
             x[k * READING_VALUES..(k + 1) * READING_VALUES]
                 .copy_from_slice(&Self::reading_values(r));
         }
+        self.fuse_values(&x);
+    }
+
+    /// Fuses three readings given as their values (each reading's
+    /// [`FaultTolerantPolicy::reading_values`], one after the other) into the state.
+    pub fn fuse_values(&mut self, x: &[f64; READINGS * READING_VALUES]) {
         let nf = self.fusion.parameter_count();
-        let y = forward(&self.fusion, &self.params[..nf], &x, &mut self.scratch);
+        let y = forward(&self.fusion, &self.params[..nf], x, &mut self.scratch);
         for (s, v) in self.state.iter_mut().zip(y) {
             *s = v.tanh();
         }
+    }
+
+    /// The fused state (zeros at the start of an episode).
+    pub fn state(&self) -> &[f64; STATE] {
+        &self.state
+    }
+
+    /// Sets the fused state (to continue an episode from a saved state).
+    pub fn set_state(&mut self, state: [f64; STATE]) {
+        self.state = state;
     }
 
     /// The movement action for the current state.
