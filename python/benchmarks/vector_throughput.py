@@ -1,12 +1,21 @@
-"""Env steps per second of ``gymnasium.make_vec("ftnav/Maze-v0", num_envs=N)`` (the Rust
-vector env, one worker thread) against Gymnasium's ``SyncVectorEnv`` over the same
-environment class, with random actions (``envs.action_space.sample()`` every step, in both
-timings), for N = 1, 64, 1024.
+"""Env steps per second of the batched vector env beside the simulator's own speed, in one
+run.
 
-Runs are interleaved (every repetition measures every (N, implementation) once) and the
-table gives medians. Each run counts env steps over at least ``--seconds`` of this
-process's CPU time; the rate is quoted per CPU second (one core: the process runs one
-thread) and per wall-clock second (lower when other processes share the cores).
+Measured, interleaved (every repetition measures every row once; the table gives medians):
+
+- ``rust reference``: ``ftnav bench``'s reference workload (policy steps/s of full-length
+  episodes of a fixed command, a fresh maze each), in Rust, one thread;
+- ``rust random``: the vector env's own loop in Rust with random actions drawn in Rust, at
+  the largest N (the same workload as the Python rows below without the interpreter);
+- ``make_vec``: ``gymnasium.make_vec("ftnav/Maze-v0", num_envs=N, num_threads=1)`` with
+  random actions (``envs.action_space.sample()`` every step), N = 1, 64, 1024;
+- ``sync``: Gymnasium's ``SyncVectorEnv`` over ``ftnav.MazeEnv``, same actions;
+- ``make_vec policy=simple``: the shipped simple policy stepping the vector env in Rust;
+- ``make_vec num_threads=2``: two worker threads on two cores (wall-clock rate).
+
+Single-threaded rows run pinned to one core (``--core``, default 0; the two-thread row on
+that core and the next), and their rate is per CPU second of this process (per wall-clock
+second also given: lower when other processes share the core).
 
     python python/benchmarks/vector_throughput.py --repeats 5 --json out.json
 """
@@ -15,83 +24,112 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
+from typing import Any, Callable, Dict, List, Tuple
 
 import gymnasium
 import numpy as np
 from gymnasium.vector import SyncVectorEnv
 
 import ftnav
+from ftnav import _ftnav
 
 
-def make(kind: str, n: int):
-    if kind == "ftnav":
-        return gymnasium.make_vec("ftnav/Maze-v0", num_envs=n, num_threads=1)
-    return SyncVectorEnv([lambda: ftnav.MazeEnv() for _ in range(n)])
-
-
-def measure(envs, seconds: float):
+def measure(envs: Any, seconds: float, policy: bool = False) -> Tuple[float, float]:
+    """(env steps per CPU second, per wall second) over at least `seconds` of CPU time."""
     envs.reset(seed=0)
     envs.action_space.seed(0)
     steps = 0
     cpu0, wall0 = time.process_time(), time.perf_counter()
     while True:
         for _ in range(8):
-            envs.step(envs.action_space.sample())
+            envs.step(None if policy else envs.action_space.sample())
         steps += 8 * envs.num_envs
-        cpu = time.process_time() - cpu0
-        if cpu >= seconds:
+        if time.process_time() - cpu0 >= seconds:
             break
+    cpu = time.process_time() - cpu0
     wall = time.perf_counter() - wall0
     return steps / cpu, steps / wall
 
 
-def main(argv=None):
+def pin(cores: List[int]) -> None:
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, set(cores))
+
+
+def main(argv: Any = None) -> List[Dict[str, Any]]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sizes", default="1,64,1024")
+    p.add_argument("--sync-sizes", default="1,64", help="sizes also measured with SyncVectorEnv")
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--seconds", type=float, default=1.0, help="CPU seconds per run")
+    p.add_argument("--core", type=int, default=0, help="the core single-threaded runs are pinned to")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
-    kinds = ("ftnav", "sync")
-    envs = {(k, n): make(k, n) for n in sizes for k in kinds}
-    runs = {key: [] for key in envs}
-    for r in range(args.repeats):
-        for n in sizes:
-            for k in kinds:
-                runs[(k, n)].append(measure(envs[(k, n)], args.seconds))
-        print(f"repetition {r + 1}/{args.repeats} done", flush=True)
-    rows = []
+    sync_sizes = [int(s) for s in args.sync_sizes.split(",") if s]
+    big = max(sizes)
+    cores = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [args.core]
+    two = [args.core] + [c for c in cores if c != args.core][:1]
+
+    pin(two)  # the worker threads of the two-thread env are created on two cores
+    threaded = gymnasium.make_vec("ftnav/Maze-v0", num_envs=big, num_threads=2)
+    pin([args.core])
+    rows: Dict[str, Callable[[], Tuple[float, float]]] = {}
+    s = args.seconds
+    rows["rust reference (policy steps)"] = lambda: (_ftnav.bench_reference(s),) * 2
+    rows[f"rust random, N={big}"] = lambda: (_ftnav.bench_random_batch(big, s, 0),) * 2
     for n in sizes:
-        f_cpu = statistics.median(c for c, _ in runs[("ftnav", n)])
-        s_cpu = statistics.median(c for c, _ in runs[("sync", n)])
-        f_wall = statistics.median(w for _, w in runs[("ftnav", n)])
-        s_wall = statistics.median(w for _, w in runs[("sync", n)])
-        ratios = [a[0] / b[0] for a, b in zip(runs[("ftnav", n)], runs[("sync", n)])]
-        rows.append(
-            {
-                "num_envs": n,
-                "ftnav_steps_per_cpu_s": f_cpu,
-                "sync_steps_per_cpu_s": s_cpu,
-                "speedup_median_of_pairs": statistics.median(ratios),
-                "ftnav_steps_per_wall_s": f_wall,
-                "sync_steps_per_wall_s": s_wall,
-                "runs_cpu": {"ftnav": [c for c, _ in runs[("ftnav", n)]], "sync": [c for c, _ in runs[("sync", n)]]},
-            }
-        )
-    print("| N | make_vec (ftnav), steps/CPU-s | SyncVectorEnv, steps/CPU-s | ratio | make_vec, steps/wall-s | SyncVectorEnv, steps/wall-s |")
-    print("|---:|---:|---:|---:|---:|---:|")
-    for r in rows:
-        print(
-            f"| {r['num_envs']} | {r['ftnav_steps_per_cpu_s']:,.0f} | {r['sync_steps_per_cpu_s']:,.0f} | "
-            f"{r['speedup_median_of_pairs']:.0f}× | {r['ftnav_steps_per_wall_s']:,.0f} | {r['sync_steps_per_wall_s']:,.0f} |"
-        )
+        envs = gymnasium.make_vec("ftnav/Maze-v0", num_envs=n, num_threads=1)
+        rows[f"make_vec, N={n}"] = lambda e=envs: measure(e, s)
+        if n in sync_sizes:
+            sync = SyncVectorEnv([lambda: ftnav.MazeEnv() for _ in range(n)])
+            rows[f"sync, N={n}"] = lambda e=sync: measure(e, s)
+    with_policy = gymnasium.make_vec("ftnav/Maze-v0", num_envs=big, num_threads=1, policy="simple")
+    rows[f"make_vec policy=simple, N={big}"] = lambda: measure(with_policy, s, policy=True)
+    rows[f"make_vec num_threads=2, N={big} (wall)"] = lambda: (measure(threaded, s)[1],) * 2
+
+    runs: Dict[str, List[Tuple[float, float]]] = {k: [] for k in rows}
+    for r in range(args.repeats):
+        for name, run in rows.items():
+            runs[name].append(run())
+        print(f"repetition {r + 1}/{args.repeats} done", flush=True)
+
+    med = {k: statistics.median(c for c, _ in v) for k, v in runs.items()}
+    wall = {k: statistics.median(w for _, w in v) for k, v in runs.items()}
+    ref = med["rust reference (policy steps)"]
+    print()
+    print(f"| row | env steps/CPU-s | steps/wall-s | vs rust reference |")
+    print("|---|---:|---:|---:|")
+    for k in rows:
+        print(f"| {k} | {med[k]:,.0f} | {wall[k]:,.0f} | {med[k] / ref:.0%} |")
+    print()
+    pairs = {}
+    for n in sync_sizes:
+        ratios = [a[0] / b[0] for a, b in zip(runs[f"make_vec, N={n}"], runs[f"sync, N={n}"])]
+        pairs[f"make_vec / sync, N={n}"] = statistics.median(ratios)
+    pairs[f"make_vec / rust random, N={big}"] = statistics.median(
+        a[0] / b[0] for a, b in zip(runs[f"make_vec, N={big}"], runs[f"rust random, N={big}"])
+    )
+    pairs[f"make_vec / rust reference, N={big}"] = statistics.median(
+        a[0] / b[0] for a, b in zip(runs[f"make_vec, N={big}"], runs["rust reference (policy steps)"])
+    )
+    pairs[f"2 threads / 1 thread, N={big}"] = statistics.median(
+        a[0] / b[1] for a, b in zip(runs[f"make_vec num_threads=2, N={big} (wall)"], runs[f"make_vec, N={big}"])
+    )
+    for k, v in pairs.items():
+        print(f"{k}: {v:.2f}× (median of paired runs)")
+    out = [{"row": k, "steps_per_cpu_s": med[k], "steps_per_wall_s": wall[k], "runs": runs[k]} for k in rows]
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"numpy": np.__version__, "gymnasium": gymnasium.__version__, "rows": rows}, f, indent=1)
-    return rows
+            json.dump(
+                {"numpy": np.__version__, "gymnasium": gymnasium.__version__, "rows": out, "ratios": pairs},
+                f,
+                indent=1,
+            )
+    return out
 
 
 if __name__ == "__main__":

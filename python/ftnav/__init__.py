@@ -16,19 +16,20 @@ from __future__ import annotations
 import json
 import os
 import sys
-from typing import Any, Callable, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import gymnasium
 
 from . import _ftnav
-from ._config import config_args, fault_list, seed_arg, world_arg
+from ._config import config_args, fault_list, float_array, seed_arg, world_arg
 from ._ftnav import MASK_NAMES, Policy, derive_seed
-from .envs import MazeEnv
+from .envs import REGISTERED_MAX_EPISODE_STEPS, MazeEnv
 from .vector import MazeVectorEnv
 
 __version__ = _ftnav.__version__
 __all__ = [
     "MASK_NAMES",
+    "REGISTERED_MAX_EPISODE_STEPS",
     "MazeEnv",
     "MazeVectorEnv",
     "Policy",
@@ -47,6 +48,7 @@ for _id, _kind in ENV_IDS.items():
             id=_id,
             entry_point="ftnav.envs:MazeEnv",
             vector_entry_point="ftnav.vector:MazeVectorEnv",
+            max_episode_steps=REGISTERED_MAX_EPISODE_STEPS,
             kwargs={"observation": _kind},
         )
 
@@ -67,10 +69,15 @@ def load_policy(path_or_name: Union[str, "os.PathLike[str]"]) -> Policy:
 def policy_from_weights(architecture: str, weights: Sequence[float]) -> Policy:
     """A learned policy (``simple`` or ``fault-tolerant``) from flat weights in the layout of
     ``policy.json`` (each dense layer's row-major weights, then its biases)."""
-    return _ftnav.policy_from_weights(architecture, [float(w) for w in weights])
+    if not isinstance(architecture, str):
+        raise TypeError(f"architecture: expected 'simple' or 'fault-tolerant', got {architecture!r}")
+    values = float_array(weights, "weights")
+    if values.ndim != 1:
+        raise ValueError(f"weights: expected a flat sequence of numbers, got shape {values.shape}")
+    return _ftnav.policy_from_weights(architecture, values.tolist())
 
 
-def _fault_names(faults: Union[str, Sequence[str]]) -> list:
+def _fault_names(faults: Union[str, Sequence[str]]) -> List[str]:
     if isinstance(faults, str):
         if faults.strip() == "all":
             return list(MASK_NAMES)
@@ -83,20 +90,21 @@ def evaluate(
     faults: Union[str, Sequence[str]] = "none",
     *,
     episodes: int = 100,
-    seed: int = 2019,
+    seed: int = 1,
     maze_seed: int = 2019,
     held_out: int = 0,
     config: Any = None,
     world: Any = None,
     threads: Optional[int] = None,
-) -> dict:
+) -> Dict[str, Any]:
     """Runs ``ftnav eval``'s protocol and returns the data of its ``results.json``.
 
     ``policies``: names, policy-file paths or :class:`Policy` objects; ``faults``: fault
     specs (a list, a comma-separated string, or ``"all"`` for the paper's seven masks).
     Episodes run in the fixed test maze ``maze_seed`` (and ``held_out`` more mazes),
-    ``episodes`` per maze, seeded as ``ftnav eval --seed``; the result is bit-identical to
-    the command line's for any thread count (only ``command_line`` and ``timing`` differ).
+    ``episodes`` per maze, seeded as ``ftnav eval --seed``; the defaults are the command
+    line's, and the result is bit-identical to it for any thread count (only
+    ``command_line`` and ``timing`` differ).
     """
     if isinstance(policies, (str, os.PathLike, Policy)):
         policies = [policies]
@@ -115,7 +123,8 @@ def evaluate(
         threads=threads,
         command_line=[sys.executable, *sys.argv],
     )
-    return json.loads(out)
+    result: Dict[str, Any] = json.loads(out)
+    return result
 
 
 def train(
@@ -135,7 +144,7 @@ def train(
     config: Any = None,
     threads: Optional[int] = None,
     checkpoint_every: int = 10,
-    on_generation: Optional[Callable[[dict], Any]] = None,
+    on_generation: Optional[Callable[[Dict[str, Any]], Any]] = None,
 ) -> Policy:
     """Trains a policy with ftnav's Rust trainer (CMA-ES) and returns it.
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
 
 ConfigArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
 
@@ -46,7 +48,7 @@ def seed_arg(value: Any, name: str) -> Optional[int]:
     return v
 
 
-def fault_list(fault: Union[str, Sequence[str]], name: str = "fault") -> list:
+def fault_list(fault: Union[str, Sequence[str]], name: str = "fault") -> List[str]:
     """A fault spec or a list of them, as a list of strings."""
     if isinstance(fault, str):
         return [fault]
@@ -58,3 +60,67 @@ def fault_list(fault: Union[str, Sequence[str]], name: str = "fault") -> list:
         if not isinstance(f, str):
             raise TypeError(f"{name}: expected fault spec strings, got {f!r}")
     return items
+
+
+FaultsArg = Union[str, Sequence[Union[str, Tuple[str, float]]], Mapping[str, float]]
+
+
+def faults_arg(faults: Any, name: str = "faults") -> Optional[List[Tuple[str, float]]]:
+    """Per-episode fault sampling as (scenario, weight) pairs, or None.
+
+    ``"all"`` is the paper's seven masks with equal weights; a list holds scenario names
+    (weight 1 each) or ``(name, weight)`` pairs; a dict maps names to weights.
+    """
+    if faults is None:
+        return None
+    if isinstance(faults, str):
+        return [(f.strip(), 1.0) for f in faults.split(",")]
+    items: List[Any]
+    if isinstance(faults, Mapping):
+        items = list(faults.items())
+    else:
+        try:
+            items = list(faults)
+        except TypeError:
+            raise TypeError(
+                f"{name}: expected \"all\", a list of fault scenarios or (scenario, weight) pairs, or a dict of weights, got {faults!r}"
+            ) from None
+    out: List[Tuple[str, float]] = []
+    for item in items:
+        if isinstance(item, str):
+            out.append((item, 1.0))
+            continue
+        try:
+            scenario, weight = item
+        except (TypeError, ValueError):
+            raise TypeError(f"{name}: expected a scenario name or a (scenario, weight) pair, got {item!r}") from None
+        if not isinstance(scenario, str):
+            raise TypeError(f"{name}: expected a scenario name, got {scenario!r}")
+        out.append((scenario, number_arg(weight, name)))
+    return out
+
+
+def number_arg(value: Any, name: str) -> float:
+    """A real number (not a string, not a bool)."""
+    if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    return float(value)
+
+
+def float_array(value: Any, name: str) -> "np.ndarray":
+    """``value`` as a float64 array; a value numpy cannot read as numbers names ``name``."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name}: expected numbers, got {value!r}")
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name}: expected numbers, got {value!r} ({e})") from None
+
+
+def positive_int(value: Any, name: str, allow_none: bool = False) -> Optional[int]:
+    """A positive integer (or None when allowed)."""
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name}: expected a positive integer{' or None' if allow_none else ''}, got {value!r}")
+    return int(value)

@@ -45,7 +45,18 @@ def observation_space(kind: str, encoder_bound: float = 2.0) -> spaces.Box:
     return spaces.Box(np.array(low, dtype=np.float64), np.array(high, dtype=np.float64), dtype=np.float64)
 
 
-def action_space() -> spaces.Box:
-    """Wheel speeds (left, right) in [-1, 1]; each becomes round(50 a) motor units, held
-    for one 4 s policy step (the simple policy's output mapping)."""
-    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+def fault_tolerant_observation_space(encoder_bound: float = 2.0) -> spaces.Box:
+    """The observation of the fault-tolerant step (``step="fault-tolerant"``): the three
+    readings of the perception moves, each the 13 values of ``fault-aware``."""
+    one = observation_space("fault-aware", encoder_bound)
+    return spaces.Box(np.tile(one.low, 3), np.tile(one.high, 3), dtype=np.float64)
+
+
+def action_space(step: str = "wheels") -> spaces.Box:
+    """Wheel speeds in [-1, 1]; each becomes round(50 a) motor units.
+
+    ``wheels``: (left, right), held for one 4 s policy step (the simple policy's output
+    mapping). ``fault-tolerant``: 8 values, the movement (left, right) held for 4 s, then
+    the next step's three perception moves (left, right) of 1 s each.
+    """
+    return spaces.Box(-1.0, 1.0, shape=(8 if step == "fault-tolerant" else 2,), dtype=np.float64)

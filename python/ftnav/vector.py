@@ -2,17 +2,36 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _ftnav
-from ._config import config_args, fault_list, seed_arg, world_arg
-from .spaces import action_space, observation_space
+from ._config import config_args, fault_list, faults_arg, float_array, positive_int, seed_arg, world_arg
+from .envs import REGISTERED_MAX_EPISODE_STEPS, check_episode_limit
+from .spaces import action_space, fault_tolerant_observation_space, observation_space
 
-_RESET_OPTIONS = ("fault", "maze_seed")
+_RESET_OPTIONS = ("fault", "faults", "maze_seed")
+
+
+def _autoreset_arg(mode: Any) -> AutoresetMode:
+    """The autoreset mode: only Gymnasium's next-step mode is supported."""
+    if mode is None:
+        return AutoresetMode.NEXT_STEP
+    m: Optional[AutoresetMode] = None
+    if isinstance(mode, AutoresetMode):
+        m = mode
+    elif isinstance(mode, str):
+        key = mode.replace("_", "").lower()
+        m = next((a for a in AutoresetMode if key in (a.value.lower(), a.name.replace("_", "").lower())), None)
+    if m is not AutoresetMode.NEXT_STEP:
+        raise ValueError(
+            f"autoreset_mode: {mode!r} is not supported; the vector env resets in AutoresetMode.NEXT_STEP "
+            "(\"next_step\") only (use gymnasium.vector.SyncVectorEnv over ftnav.MazeEnv for SAME_STEP or DISABLED)"
+        )
+    return m
 
 
 class MazeVectorEnv(VectorEnv):
@@ -23,14 +42,28 @@ class MazeVectorEnv(VectorEnv):
     Rust, which steps the environments on ``num_threads`` worker threads (None: one per
     core) with the GIL released, and returns numpy arrays.
 
-    Autoreset is Gymnasium's next-step mode (``metadata["autoreset_mode"]``): after an
-    episode ends, the next ``step`` resets that environment, ignores its action and returns
-    the new episode's first observation with reward 0 and both flags false.
+    Autoreset is Gymnasium's next-step mode (``metadata["autoreset_mode"]``; the only one
+    accepted by ``autoreset_mode``): after an episode ends, the next ``step`` resets that
+    environment, ignores its action and returns the new episode's first observation with
+    reward 0 and both flags false.
 
     ``fault`` is one fault spec for all environments or a list with one per environment;
+    ``faults`` draws a scenario per episode in every environment (``"all"``, names,
+    ``(name, weight)`` pairs or a dict of weights), named in ``info["fault"]``.
     ``reset(seed=s)`` seeds environment i with ``s + i`` (a list gives each its own).
+    ``policy`` (a :class:`ftnav.Policy` or a policy name) steps the batch inside Rust:
+    ``step(None)`` then runs one step of the policy in every environment (the
+    fault-tolerant policies with their perception moves). ``step="fault-tolerant"`` is
+    the fault-tolerant step interface of :class:`ftnav.MazeEnv`. ``max_episode_steps``
+    shortens the episodes (at most the configured length); with a policy the episodes
+    last the policy's ``steps_per_episode`` of its own ``step_seconds`` (as in ``ftnav
+    eval``) unless a limit other than the registered 60 is given.
+
     ``info`` holds arrays ``pose`` (N × 3), ``distance``, ``coverage_cells``, ``step``,
-    ``working`` (N × 3), each with its ``_key`` mask.
+    ``working`` (N × 3) and ``fault`` (the scenario names), each with its ``_key`` mask.
+
+    The vector env pickles (``pickle``, ``copy.deepcopy``, cloudpickle) and continues bit
+    for bit after a restore.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -45,15 +78,23 @@ class MazeVectorEnv(VectorEnv):
         observation: str = "simple",
         num_threads: Optional[int] = None,
         render_mode: Optional[str] = None,
+        faults: Any = None,
+        policy: Any = None,
+        step: str = "wheels",
+        max_episode_steps: Optional[int] = None,
+        autoreset_mode: Any = None,
     ):
         if render_mode is not None:
             raise ValueError("render_mode: the vector env does not render; use gymnasium.make for pictures")
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs: expected a positive integer, got {num_envs!r}")
-        if num_threads is not None and (not isinstance(num_threads, int) or num_threads < 1):
-            raise ValueError(f"num_threads: expected a positive integer or None, got {num_threads!r}")
+        num_envs = positive_int(num_envs, "num_envs") or 1
+        num_threads = positive_int(num_threads, "num_threads", allow_none=True)
+        _autoreset_arg(autoreset_mode)
+        if policy is not None and not isinstance(policy, _ftnav.Policy):
+            from . import load_policy
+
+            policy = load_policy(policy)
         path, text = config_args(config)
-        self._sim = _ftnav.VecSim(
+        sim = _ftnav.VecSim(
             num_envs,
             observation=observation,
             faults=fault_list(fault),
@@ -62,34 +103,87 @@ class MazeVectorEnv(VectorEnv):
             config_json=text,
             world=world_arg(world),
             num_threads=num_threads,
+            sample=faults_arg(faults),
+            policy=policy,
+            step=step,
         )
+        if policy is not None and max_episode_steps == REGISTERED_MAX_EPISODE_STEPS:
+            # make_vec passes the registered limit; a policy runs its own episode length
+            # (its steps_per_episode, as in ftnav eval) unless another limit is given.
+            max_episode_steps = None
+        if max_episode_steps is not None:
+            limit = positive_int(max_episode_steps, "max_episode_steps")
+            check_episode_limit(limit, sim.max_steps)
+            if limit != sim.max_steps:
+                sim = _ftnav.VecSim(
+                    num_envs,
+                    observation=observation,
+                    faults=fault_list(fault),
+                    maze_seed=seed_arg(maze_seed, "maze_seed"),
+                    config_path=path,
+                    config_json=text,
+                    world=world_arg(world),
+                    num_threads=num_threads,
+                    sample=faults_arg(faults),
+                    policy=policy,
+                    step=step,
+                    max_steps=limit,
+                )
+        self._sim = sim
         self.num_envs = num_envs
         self.render_mode = None
         self.observation_kind = observation
-        self.single_observation_space = observation_space(observation, self._sim.encoder_bound)
-        self.single_action_space = action_space()
+        self.step_kind = step
+        if step == "fault-tolerant":
+            self.single_observation_space = fault_tolerant_observation_space(sim.encoder_bound)
+        else:
+            self.single_observation_space = observation_space(observation, sim.encoder_bound)
+        self.single_action_space = action_space(step)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._dim = self._sim.observation_size
+        self._dim = sim.observation_size
+        self._adim = sim.action_size
         self._seeded = False
+        self._mask = np.ones(num_envs, dtype=np.bool_)
+        self._fault_table()
 
     @property
     def num_threads(self) -> int:
         """Worker threads stepping the batch."""
-        return self._sim.num_threads
+        return int(self._sim.num_threads)
 
-    def reset(self, *, seed: Union[None, int, Sequence[Optional[int]]] = None, options: Optional[dict] = None):
+    @property
+    def max_steps(self) -> int:
+        """Policy steps per episode."""
+        return int(self._sim.max_steps)
+
+    def _fault_table(self) -> None:
+        """The scenario names of every environment, flat, and each environment's offset."""
+        names: List[List[str]] = self._sim.fault_names()
+        self._fault_names = np.array([n for env in names for n in env], dtype=object)
+        self._fault_offsets = np.cumsum([0] + [len(env) for env in names[:-1]]).astype(np.int64)
+
+    def reset(
+        self,
+        *,
+        seed: Union[None, int, Sequence[Optional[int]]] = None,
+        options: Optional[Dict[str, Any]] = None,
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
         if seed is None or isinstance(seed, (int, np.integer)):
-            super().reset(seed=None if seed is None else int(seed))
+            super().reset(seed=seed_arg(seed, "seed"))
         if options:
             for key in options:
                 if key not in _RESET_OPTIONS:
                     raise ValueError(f"options: unknown key {key!r}; valid: {', '.join(_RESET_OPTIONS)}")
             if "fault" in options:
                 self._sim.set_faults(fault_list(options["fault"]))
+            if "faults" in options:
+                self._sim.set_sample(faults_arg(options["faults"]))
             if "maze_seed" in options:
                 self._sim.set_maze_seed(seed_arg(options["maze_seed"], "maze_seed"))
+            self._fault_table()
         n = self.num_envs
+        seeds: List[Optional[int]]
         if seed is None:
             if self._seeded:
                 seeds = [None] * n
@@ -97,6 +191,7 @@ class MazeVectorEnv(VectorEnv):
                 seeds = [int(s) for s in self.np_random.integers(0, 2**63, size=n)]
         elif isinstance(seed, (int, np.integer)):
             base = seed_arg(int(seed), "seed")
+            assert base is not None
             seeds = [(base + i) % 2**64 for i in range(n)]
         else:
             seeds = [seed_arg(s, "seed") for s in seed]
@@ -107,22 +202,25 @@ class MazeVectorEnv(VectorEnv):
         obs, _, _, _, info = self._unpack(out)
         return obs, info
 
-    def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (self.num_envs, 2):
+    def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        if actions is None and self._sim.has_policy:
+            return self._unpack(self._sim.step(None))
+        a = float_array(actions, "actions")
+        if a.shape != (self.num_envs, self._adim):
             raise ValueError(
-                f"actions: expected shape ({self.num_envs}, 2) (left, right wheel speeds in [-1, 1] per env), got shape {a.shape}"
+                f"actions: expected shape ({self.num_envs}, {self._adim}) (wheel speeds in [-1, 1] per env), got shape {a.shape}"
             )
-        return self._unpack(self._sim.step(np.ascontiguousarray(a).tobytes()))
+        return self._unpack(self._sim.step(a.tobytes()))
 
-    def _unpack(self, out: dict):
+    def _unpack(self, out: Dict[str, Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         n = self.num_envs
         self._episode_seeds = out["episode_seed"]
         obs = np.frombuffer(out["obs"], dtype=np.float64).reshape(n, self._dim)
         reward = np.frombuffer(out["reward"], dtype=np.float64)
         terminated = np.frombuffer(out["terminated"], dtype=np.bool_)
         truncated = np.frombuffer(out["truncated"], dtype=np.bool_)
-        mask = np.ones(n, dtype=np.bool_)
+        mask = self._mask
+        scenario = np.frombuffer(out["scenario"], dtype=np.uint32)
         info = {
             "pose": np.frombuffer(out["pose"], dtype=np.float64).reshape(n, 3),
             "_pose": mask,
@@ -134,6 +232,8 @@ class MazeVectorEnv(VectorEnv):
             "_step": mask,
             "working": np.frombuffer(out["working"], dtype=np.bool_).reshape(n, 3),
             "_working": mask,
+            "fault": self._fault_names[self._fault_offsets + scenario],
+            "_fault": mask,
         }
         return obs, reward, terminated, truncated, info
 
@@ -142,5 +242,5 @@ class MazeVectorEnv(VectorEnv):
         """The simulator seed of each environment's current episode (uint64)."""
         return np.frombuffer(self._episode_seeds, dtype=np.uint64).copy()
 
-    def close_extras(self, **kwargs):
-        self._sim = None
+    def close_extras(self, **kwargs: Any) -> None:
+        self._sim.close()

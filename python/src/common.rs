@@ -1,10 +1,9 @@
 //! What the environments share: configuration and fault arguments, observation layouts,
-//! the action mapping and episode seeds.
+//! the action mapping and the info dict.
 
 use ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_learn::policy::simple::{to_wheel, SimplePolicy};
 use ftnav_sim::env::{Env, EnvError, Info, Observation, SimConfig};
-use ftnav_sim::faults::FaultSpec;
 use ftnav_sim::robot::WheelCommand;
 use ftnav_sim::world::arena::WorldSpec;
 use pyo3::exceptions::PyValueError;
@@ -16,17 +15,6 @@ use std::path::{Path, PathBuf};
 /// A `ValueError` whose message starts with the argument's name.
 pub fn arg_error(arg: &str, message: impl Display) -> PyErr {
     PyValueError::new_err(format!("{arg}: {message}"))
-}
-
-/// Parses a fault spec (`none`, `front`, `dropout:right=0.3`, ...).
-pub fn fault_spec(text: &str) -> PyResult<FaultSpec> {
-    FaultSpec::parse(text).map_err(|e| arg_error("fault", e))
-}
-
-/// Checks a fault spec; raises `ValueError` naming `fault` when it does not parse.
-#[pyfunction]
-pub fn parse_fault(text: &str) -> PyResult<()> {
-    fault_spec(text).map(|_| ())
 }
 
 /// The seed at `path` below `master`, as the simulator derives its streams
@@ -59,6 +47,27 @@ pub fn sim_config(
         cfg.world = world_spec(kind)?;
     }
     Ok(cfg)
+}
+
+/// Shortens the episodes of `cfg` to `max_steps` policy steps (None: as configured). A
+/// limit beyond the configured episode length is refused (the episodes end there), with
+/// the configuration key that makes them longer; errors name `max_episode_steps`.
+pub fn limit_steps(cfg: &mut SimConfig, max_steps: Option<u32>) -> PyResult<()> {
+    let Some(k) = max_steps else { return Ok(()) };
+    let configured = cfg.episode.max_steps;
+    if k == 0 {
+        return Err(arg_error("max_episode_steps", "must be at least 1"));
+    }
+    if k > configured {
+        return Err(arg_error(
+            "max_episode_steps",
+            format!(
+                "{k} is more than the configured episode length ({configured} policy steps); for longer episodes set config={{\"episode\": {{\"max_steps\": {k}}}}}"
+            ),
+        ));
+    }
+    cfg.episode.max_steps = k;
+    Ok(())
 }
 
 /// A world kind by name, or a map file.
@@ -109,6 +118,14 @@ impl ObsKind {
                 "observation",
                 format!("unknown observation `{other}`; valid: simple, fault-aware"),
             )),
+        }
+    }
+
+    /// The name [`ObsKind::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObsKind::Simple => "simple",
+            ObsKind::FaultAware => "fault-aware",
         }
     }
 
@@ -168,39 +185,15 @@ pub fn check_action(action: [f64; 2], arg: &str) -> PyResult<()> {
     }
 }
 
-/// The seeds of an environment's episodes: the first is `base` itself, episode `k ≥ 1`
-/// uses `derive_seed(base, [k])`.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct EpisodeSeeds {
-    base: u64,
-    next: u64,
-}
-
-impl EpisodeSeeds {
-    /// Seeds starting at `base`.
-    pub fn new(base: u64) -> Self {
-        EpisodeSeeds { base, next: 0 }
-    }
-
-    /// The next episode's seed.
-    pub fn next_seed(&mut self) -> u64 {
-        let k = self.next;
-        self.next += 1;
-        if k == 0 {
-            self.base
-        } else {
-            ftnav_sim::rng::derive_seed(self.base, &[k])
-        }
-    }
-}
-
 /// The `info` dict of one step.
 pub fn info_dict<'py>(
     py: Python<'py>,
     info: &Info,
     working: [bool; 3],
+    fault: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    d.set_item("fault", fault)?;
     d.set_item("pose", (info.pose.x, info.pose.y, info.pose.theta))?;
     d.set_item("distance", info.distance)?;
     d.set_item("coverage_cells", info.coverage_cells)?;

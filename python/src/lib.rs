@@ -14,9 +14,13 @@
 
 use pyo3::prelude::*;
 
+pub mod bench;
+pub mod cli;
 pub mod common;
+pub mod faults;
 pub mod policy;
 pub mod run;
+pub mod runner;
 pub mod sim;
 pub mod vector;
 
@@ -30,8 +34,11 @@ fn _ftnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(policy::policy_from_weights, m)?)?;
     m.add_function(wrap_pyfunction!(run::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(run::train, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::run_cli, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_reference, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_random_batch, m)?)?;
     m.add_function(wrap_pyfunction!(common::derive_seed, m)?)?;
-    m.add_function(wrap_pyfunction!(common::parse_fault, m)?)?;
+    m.add_function(wrap_pyfunction!(faults::parse_fault, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MASK_NAMES", ftnav_sim::faults::MASK_NAMES.to_vec())?;
     m.add("MAX_COMMAND", ftnav_learn::policy::simple::MAX_COMMAND)?;

@@ -2,7 +2,9 @@
 //! flat weights.
 
 use crate::common::arg_error;
+use crate::runner::FT_OBS;
 use ftnav_learn::policy::braitenberg::Braitenberg;
+use ftnav_learn::policy::fault_tolerant::{FaultTolerantPolicy, STATE};
 use ftnav_learn::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
 use ftnav_learn::policy::reactive::Reactive;
 use ftnav_learn::policy::simple::MAX_COMMAND;
@@ -10,6 +12,8 @@ use ftnav_learn::policy::{Named, Policy};
 use ftnav_sim::env::Observation;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyBytes, PyDict, PyTuple};
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The shipped learned policies (the files of `policies/`, embedded at build time).
@@ -38,9 +42,119 @@ const NAMES: &str =
 pub struct PyPolicy {
     policy: Box<dyn Policy>,
     file: Option<PolicyFile>,
+    /// The name it was loaded by (built-in and shipped policies), for pickling.
+    source: Option<String>,
+    /// The fault-tolerant networks acting on fault-tolerant step observations, with one
+    /// fused state per row of the last batch (row 0 for a single observation).
+    ft: Option<FtActor>,
+}
+
+/// A fault-tolerant policy acting in Python: its networks and the fused state of each row.
+struct FtActor {
+    net: FaultTolerantPolicy,
+    states: Vec<[f64; STATE]>,
+}
+
+impl FtActor {
+    fn new(weights: &[f64]) -> Self {
+        FtActor {
+            net: FaultTolerantPolicy::new(weights.into()),
+            states: vec![[0.0; STATE]],
+        }
+    }
+
+    /// The state of row `i` (rows beyond the last batch start from zeros).
+    fn load(&mut self, i: usize) {
+        if self.states.len() <= i {
+            self.states.resize(i + 1, [0.0; STATE]);
+        }
+        self.net.set_state(self.states[i]);
+    }
+
+    /// The perception moves of row `i` (motor units), from its state.
+    fn perception(&mut self, i: usize) -> [i32; 6] {
+        self.load(i);
+        let c = self.net.perception_commands();
+        [
+            c[0].left, c[0].right, c[1].left, c[1].right, c[2].left, c[2].right,
+        ]
+    }
+
+    /// Row `i`'s whole step for three readings: the movement, then the next perception
+    /// moves (motor units).
+    fn act(&mut self, i: usize, readings: &[f64; FT_OBS]) -> [i32; 8] {
+        self.load(i);
+        self.net.fuse_values(readings);
+        self.states[i] = *self.net.state();
+        let m = self.net.movement_command();
+        let p = self.net.perception_commands();
+        [
+            m.left, m.right, p[0].left, p[0].right, p[1].left, p[1].right, p[2].left, p[2].right,
+        ]
+    }
+}
+
+/// The pickled state of a [`PyPolicy`].
+#[derive(Serialize, Deserialize)]
+struct PolicyState {
+    source: Option<String>,
+    file: Option<String>,
+    states: Vec<[f64; STATE]>,
 }
 
 impl PyPolicy {
+    /// A policy object; `source` the name it was loaded by.
+    fn build(policy: Box<dyn Policy>, file: Option<PolicyFile>, source: Option<&str>) -> Self {
+        let ft = file
+            .as_ref()
+            .filter(|f| f.architecture == Architecture::FaultTolerant)
+            .map(|f| FtActor::new(&f.weights));
+        PyPolicy {
+            policy,
+            file,
+            source: source.map(str::to_string),
+            ft,
+        }
+    }
+
+    /// The pickled state: the name or policy file, and the fault-tolerant fused states.
+    pub fn state_json(&self) -> PyResult<String> {
+        let file = match (&self.source, &self.file) {
+            (Some(_), _) | (None, None) => None,
+            (None, Some(f)) => Some(serde_json::to_string(f).map_err(runtime)?),
+        };
+        let state = PolicyState {
+            source: self.source.clone(),
+            file,
+            states: self
+                .ft
+                .as_ref()
+                .map(|f| f.states.clone())
+                .unwrap_or_default(),
+        };
+        serde_json::to_string(&state).map_err(runtime)
+    }
+
+    /// The policy of a pickled state ([`PyPolicy::state_json`]).
+    pub fn from_state_json(text: &str) -> PyResult<Self> {
+        let st: PolicyState = serde_json::from_str(text).map_err(|e| arg_error("state", e))?;
+        let mut p = match (&st.source, &st.file) {
+            (Some(name), _) => resolve(name)?,
+            (None, Some(f)) => {
+                let file = PolicyFile::from_json(f, "pickled policy")
+                    .map_err(|e| arg_error("state", e))?;
+                PyPolicy::from_file(file, None)
+            }
+            (None, None) => return Err(arg_error("state", "neither a name nor a policy file")),
+        };
+        if let Some(ft) = &mut p.ft {
+            if !st.states.is_empty() {
+                ft.states = st.states;
+            }
+        }
+        Ok(p)
+    }
+
     /// A fresh instance of the policy (for evaluation workers).
     pub fn boxed(&self) -> Box<dyn Policy> {
         self.policy.clone_box()
@@ -53,10 +167,7 @@ impl PyPolicy {
             Some(n) => Box::new(Named::new(n, inner)),
             None => inner,
         };
-        PyPolicy {
-            policy,
-            file: Some(file),
-        }
+        PyPolicy::build(policy, Some(file), name)
     }
 }
 
@@ -64,16 +175,18 @@ impl PyPolicy {
 pub fn resolve(name: &str) -> PyResult<PyPolicy> {
     match name {
         "braitenberg" => {
-            return Ok(PyPolicy {
-                policy: Box::new(Braitenberg::default()),
-                file: None,
-            })
+            return Ok(PyPolicy::build(
+                Box::new(Braitenberg::default()),
+                None,
+                Some(name),
+            ))
         }
         "reactive" => {
-            return Ok(PyPolicy {
-                policy: Box::new(Reactive::default()),
-                file: None,
-            })
+            return Ok(PyPolicy::build(
+                Box::new(Reactive::default()),
+                None,
+                Some(name),
+            ))
         }
         _ => {}
     }
@@ -200,32 +313,78 @@ impl PyPolicy {
         self.policy.steps_per_episode()
     }
 
-    /// Forgets per-episode state (call after every reset).
+    /// Forgets per-episode state (call after every reset; for the fault-tolerant policy
+    /// the fused state of every row).
     fn reset(&mut self) {
         self.policy.reset();
+        if let Some(ft) = &mut self.ft {
+            ft.states = vec![[0.0; STATE]];
+        }
     }
 
-    /// The wheel command (left, right) in motor units for an observation.
-    fn command(&mut self, obs: Vec<f64>) -> PyResult<(i32, i32)> {
-        if self.file.as_ref().map(|f| f.architecture) == Some(Architecture::FaultTolerant) {
-            return Err(arg_error(
+    /// The wheel command (left, right) in motor units for one observation of
+    /// `ftnav/Maze-v0` (8 values) or `ftnav/MazeFaultAware-v0` (13 values).
+    fn command(&mut self, obs: &Bound<'_, PyAny>) -> PyResult<(i32, i32)> {
+        let values = vector_arg(obs, "obs")?;
+        let c = self.command_for(&values)?;
+        Ok((c[0], c[1]))
+    }
+
+    /// The action for an observation, in the environments' units (motor units / 50):
+    /// `env.step(policy.act(obs))` drives as `ftnav eval` does.
+    ///
+    /// `obs` is one observation (a tuple is returned) or a batch `(N, D)` (an `(N, A)`
+    /// numpy array is returned, computed in Rust). D is 8 or 13 (an action of 2 wheel
+    /// speeds), or 39 for the fault-tolerant policy on the fault-tolerant step's readings
+    /// (an action of 8: the movement, then the next step's perception moves; row i keeps
+    /// its own fused state).
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some((n, d, values)) = batch_arg(py, obs, "obs")? {
+            let mut out = Vec::with_capacity(n * 8);
+            for (i, row) in values.chunks_exact(d).enumerate() {
+                let c = self.command_row(i, row)?;
+                out.extend(c.iter().map(|&v| f64::from(v) / MAX_COMMAND));
+            }
+            let a = if n == 0 {
+                self.action_size(d)
+            } else {
+                out.len() / n
+            };
+            return ndarray(py, &out, n, a);
+        }
+        let values = vector_arg(obs, "obs")?;
+        let c = self.command_row(0, &values)?;
+        let t: Vec<f64> = c.iter().map(|&v| f64::from(v) / MAX_COMMAND).collect();
+        Ok(PyTuple::new(py, t)?.into_any())
+    }
+
+    /// The first perception moves of an episode of the fault-tolerant step (6 wheel speeds
+    /// in [−1, 1], from the fused state; give them to `reset(options={"perception": ...})`),
+    /// for row 0, or for `rows` rows as an `(rows, 6)` array.
+    #[pyo3(signature = (rows = None))]
+    fn perception<'py>(
+        &mut self,
+        py: Python<'py>,
+        rows: Option<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let ft = self.ft.as_mut().ok_or_else(|| {
+            arg_error(
                 "policy",
-                "the fault-tolerant policy makes its own perception moves within each step, so it cannot act on one observation; evaluate it with ftnav.evaluate",
-            ));
+                "only the fault-tolerant policies make perception moves",
+            )
+        })?;
+        let scale = |c: [i32; 6]| c.map(|v| f64::from(v) / MAX_COMMAND);
+        match rows {
+            None => Ok(PyTuple::new(py, scale(ft.perception(0)))?.into_any()),
+            Some(n) => {
+                let out: Vec<f64> = (0..n).flat_map(|i| scale(ft.perception(i))).collect();
+                ndarray(py, &out, n, 6)
+            }
         }
-        if obs.iter().any(|v| !v.is_finite()) {
-            return Err(arg_error("obs", "every value must be a finite number"));
-        }
-        let o = observation(&obs)?;
-        let c = self.policy.act(&o);
-        Ok((c.left, c.right))
-    }
-
-    /// The action (left, right) in the environments' units (motor units / 50) for an
-    /// observation: `env.step(policy.act(obs))` drives as `ftnav eval` does.
-    fn act(&mut self, obs: Vec<f64>) -> PyResult<(f64, f64)> {
-        let (l, r) = self.command(obs)?;
-        Ok((f64::from(l) / MAX_COMMAND, f64::from(r) / MAX_COMMAND))
     }
 
     /// The policy file (JSON text) of a learned policy.
@@ -235,6 +394,21 @@ impl PyPolicy {
             .as_ref()
             .ok_or_else(|| arg_error("policy", "only learned policies have a policy file"))?;
         serde_json::to_string_pretty(file).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// Pickles as its name or policy file and its per-episode state.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let restore = py.get_type::<PyPolicy>().getattr("_from_state")?;
+        Ok((restore, PyTuple::new(py, [self.state_json()?])?))
+    }
+
+    /// A policy from its pickled state.
+    #[staticmethod]
+    fn _from_state(state: &str) -> PyResult<Self> {
+        PyPolicy::from_state_json(state)
     }
 
     fn __repr__(&self) -> String {
@@ -248,4 +422,128 @@ impl PyPolicy {
             None => format!("Policy(name={:?})", self.policy.name()),
         }
     }
+}
+
+impl PyPolicy {
+    /// Values per action for observations of `d` values.
+    fn action_size(&self, d: usize) -> usize {
+        if d == FT_OBS {
+            8
+        } else {
+            2
+        }
+    }
+
+    /// The wheel command of a 8- or 13-value observation.
+    fn command_for(&mut self, values: &[f64]) -> PyResult<[i32; 2]> {
+        if self.ft.is_some() {
+            return Err(arg_error(
+                "obs",
+                format!(
+                    "the fault-tolerant policy makes its own perception moves: it acts on the {FT_OBS} values of the fault-tolerant step (gymnasium.make(\"ftnav/MazeFaultAware-v0\", step=\"fault-tolerant\")), or inside a vector env (policy=), or in ftnav.evaluate"
+                ),
+            ));
+        }
+        let o = observation(values)?;
+        let c = self.policy.act(&o);
+        Ok([c.left, c.right])
+    }
+
+    /// Row `i`'s command: 2 motor values, or 8 for a fault-tolerant step observation.
+    fn command_row(&mut self, i: usize, values: &[f64]) -> PyResult<Vec<i32>> {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(arg_error(
+                "obs",
+                format!("every value must be a finite number, got {v}"),
+            ));
+        }
+        match (&mut self.ft, values.len()) {
+            (Some(ft), FT_OBS) => {
+                let x: &[f64; FT_OBS] = values.try_into().expect("length checked");
+                Ok(ft.act(i, x).to_vec())
+            }
+            (None, FT_OBS) => Err(arg_error(
+                "obs",
+                format!("{FT_OBS} values are the fault-tolerant step's readings; only a fault-tolerant policy acts on them"),
+            )),
+            _ => Ok(self.command_for(values)?.to_vec()),
+        }
+    }
+}
+
+fn runtime(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+/// One observation as numbers; errors name `arg`.
+fn vector_arg(obs: &Bound<'_, PyAny>, arg: &str) -> PyResult<Vec<f64>> {
+    obs.extract::<Vec<f64>>().map_err(|_| {
+        arg_error(
+            arg,
+            format!(
+                "expected a sequence of numbers (one observation) or an (N, D) array, got {}",
+                obs.get_type()
+                    .name()
+                    .map_or_else(|_| "?".to_string(), |n| n.to_string())
+            ),
+        )
+    })
+}
+
+/// A 2-D array argument as (rows, columns, row-major values); None when `obs` is not 2-D.
+fn batch_arg(
+    py: Python<'_>,
+    obs: &Bound<'_, PyAny>,
+    arg: &str,
+) -> PyResult<Option<(usize, usize, Vec<f64>)>> {
+    let ndim: usize = match obs.getattr("ndim") {
+        Ok(n) => n.extract().unwrap_or(0),
+        Err(_) => return Ok(None),
+    };
+    if ndim != 2 {
+        if ndim > 2 {
+            return Err(arg_error(
+                arg,
+                format!("expected one observation or an (N, D) batch, got {ndim} dimensions"),
+            ));
+        }
+        return Ok(None);
+    }
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let arr = np
+        .call_method("ascontiguousarray", (obs,), Some(&kwargs))
+        .map_err(|e| arg_error(arg, format!("cannot be read as float64 numbers: {e}")))?;
+    let (n, d): (usize, usize) = arr.getattr("shape")?.extract()?;
+    let bytes = arr.call_method0("tobytes")?;
+    let bytes = bytes
+        .cast::<PyBytes>()
+        .map_err(|e| arg_error(arg, e.to_string()))?;
+    let values = bytes
+        .as_bytes()
+        .chunks_exact(8)
+        .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    Ok(Some((n, d, values)))
+}
+
+/// An `(n, a)` float64 numpy array of `values`.
+fn ndarray<'py>(
+    py: Python<'py>,
+    values: &[f64],
+    n: usize,
+    a: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let buf = PyByteArray::new_with(py, values.len() * 8, |b| {
+        for (chunk, v) in b.chunks_exact_mut(8).zip(values) {
+            chunk.copy_from_slice(&v.to_ne_bytes());
+        }
+        Ok(())
+    })?;
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    np.call_method("frombuffer", (buf,), Some(&kwargs))?
+        .call_method1("reshape", (n, a))
 }

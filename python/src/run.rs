@@ -47,7 +47,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> PyResult<()> {
 ///
 /// `policies` are names, policy-file paths or `Policy` objects; `faults` fault specs.
 #[pyfunction]
-#[pyo3(signature = (policies, faults, episodes = 100, seed = 2019, maze_seed = 2019, held_out = 0, config_path = None, config_json = None, world = None, threads = None, command_line = vec![]))]
+#[pyo3(signature = (policies, faults, episodes = 100, seed = 1, maze_seed = 2019, held_out = 0, config_path = None, config_json = None, world = None, threads = None, command_line = vec![]))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_json(
     py: Python<'_>,

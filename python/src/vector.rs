@@ -3,22 +3,26 @@
 //!
 //! Autoreset follows Gymnasium's next-step mode: the step after an episode ended resets
 //! that environment (its action is ignored) and returns the first observation of the new
-//! episode with reward 0 and both flags false.
+//! episode with reward 0 and both flags false. With a policy (`policy=`), the batch is
+//! stepped by that policy inside Rust (each environment with its own instance of it).
 
-use crate::common::{
-    arg_error, command, encoder_bound, fault_spec, new_env, sim_config, EpisodeSeeds, ObsKind,
-};
-use ftnav_sim::env::{Env, ResetOptions, Step};
-use ftnav_sim::faults::FaultSpec;
-use pyo3::exceptions::PyRuntimeError;
+use crate::common::{arg_error, encoder_bound, new_env, sim_config, ObsKind};
+use crate::faults::FaultChoice;
+use crate::policy::PyPolicy;
+use crate::runner::{EpisodeSeeds, EpisodeState, Runner, Settings, StepMode, FT_OBS};
+use ftnav_learn::policy::Policy;
+use ftnav_sim::env::Step;
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyDict};
+use pyo3::types::{PyByteArray, PyDict, PyTuple};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Values of one environment's step, gathered into the batch arrays afterwards.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct Out {
-    obs: [f64; 13],
+    obs: [f64; FT_OBS],
     reward: f64,
     terminated: bool,
     truncated: bool,
@@ -28,59 +32,78 @@ struct Out {
     working: [bool; 3],
     step: u32,
     episode_seed: u64,
+    scenario: u32,
 }
 
+impl Default for Out {
+    fn default() -> Self {
+        Out {
+            obs: [0.0; FT_OBS],
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            pose: [0.0; 3],
+            distance: 0.0,
+            coverage_cells: 0,
+            working: [false; 3],
+            step: 0,
+            episode_seed: 0,
+            scenario: 0,
+        }
+    }
+}
+
+/// One environment of the batch.
 struct Slot {
-    env: Env,
-    seeds: EpisodeSeeds,
-    fault: FaultSpec,
+    runner: Runner,
+    faults: Arc<FaultChoice>,
+    policy: Option<Box<dyn Policy>>,
     needs_reset: bool,
-    episode_seed: u64,
     out: Out,
     error: Option<String>,
 }
 
 impl Slot {
-    fn record(&mut self, kind: ObsKind, bound: f64, s: &Step) {
+    fn record(&mut self, s: &Settings, step: &Step) {
         let o = &mut self.out;
-        kind.write(&s.observation, bound, &mut o.obs[..kind.size()]);
-        o.reward = s.reward;
-        o.terminated = s.terminated;
-        o.truncated = s.truncated;
-        o.pose = [s.info.pose.x, s.info.pose.y, s.info.pose.theta];
-        o.distance = s.info.distance;
-        o.coverage_cells = s.info.coverage_cells;
-        o.working = s.observation.working;
-        o.step = s.info.step;
-        o.episode_seed = self.episode_seed;
+        self.runner.write_obs(s, &mut o.obs[..s.obs_size()]);
+        o.reward = step.reward;
+        o.terminated = step.terminated;
+        o.truncated = step.truncated;
+        o.pose = [step.info.pose.x, step.info.pose.y, step.info.pose.theta];
+        o.distance = step.info.distance;
+        o.coverage_cells = step.info.coverage_cells;
+        o.working = step.observation.working;
+        o.step = step.info.step;
+        o.episode_seed = self.runner.episode_seed();
+        o.scenario = self.runner.scenario() as u32;
     }
 
-    fn reset(&mut self, kind: ObsKind, bound: f64, maze_seed: Option<u64>) {
-        self.episode_seed = self.seeds.next_seed();
-        let opts = ResetOptions {
-            seed: self.episode_seed,
-            maze_seed,
-            start: None,
-            faults: self.fault.clone(),
-        };
-        match self.env.reset_with(&opts) {
-            Ok(_) => {
+    fn reset(&mut self, s: &Settings) {
+        match self.runner.reset(s, &self.faults, [0; 6]) {
+            Ok(()) => {
                 self.needs_reset = false;
-                let s = *self.env.last_step();
-                self.record(kind, bound, &s);
+                if let Some(p) = &mut self.policy {
+                    p.reset();
+                }
+                let step = *self.runner.last();
+                self.record(s, &step);
             }
             Err(e) => self.error = Some(e.to_string()),
         }
     }
 
-    fn step(&mut self, kind: ObsKind, bound: f64, maze_seed: Option<u64>, action: [f64; 2]) {
+    fn step(&mut self, s: &Settings, action: &[f64]) {
         if self.needs_reset {
-            self.reset(kind, bound, maze_seed);
+            self.reset(s);
             return;
         }
-        let s = self.env.step(command(action));
-        self.needs_reset = s.done();
-        self.record(kind, bound, &s);
+        let step = match &mut self.policy {
+            Some(p) => *self.runner.policy_step(p.as_mut()),
+            None => *self.runner.step(s, action),
+        };
+        self.needs_reset = step.done();
+        self.record(s, &step);
     }
 }
 
@@ -88,10 +111,11 @@ impl Slot {
 #[pyclass(module = "ftnav._ftnav")]
 pub struct VecSim {
     slots: Vec<Slot>,
-    kind: ObsKind,
-    encoder_bound: f64,
-    maze_seed: Option<u64>,
+    settings: Settings,
     pool: Option<rayon::ThreadPool>,
+    /// The policy stepping the batch (its pickled state), if any.
+    policy: Option<String>,
+    closed: bool,
     out: Batch,
 }
 
@@ -108,6 +132,7 @@ struct Batch {
     step: Vec<f64>,
     working: Vec<u8>,
     episode_seed: Vec<u64>,
+    scenario: Vec<u32>,
 }
 
 impl Batch {
@@ -123,6 +148,7 @@ impl Batch {
         b.truncated.clear();
         b.working.clear();
         b.episode_seed.clear();
+        b.scenario.clear();
         for slot in slots {
             let o = &slot.out;
             b.obs.extend_from_slice(&o.obs[..dim]);
@@ -135,34 +161,86 @@ impl Batch {
             b.step.push(f64::from(o.step));
             b.working.extend(o.working.map(u8::from));
             b.episode_seed.push(o.episode_seed);
+            b.scenario.push(o.scenario);
         }
     }
 }
 
-fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * 8, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
-            chunk.copy_from_slice(&v.to_ne_bytes());
+/// A bytearray holding `values` in native byte order (numpy wraps it without copying).
+fn bytes_of<'py, T: Copy, const N: usize>(
+    py: Python<'py>,
+    values: &[T],
+    to_bytes: impl Fn(T) -> [u8; N],
+) -> PyResult<Bound<'py, PyByteArray>> {
+    PyByteArray::new_with(py, values.len() * N, |buf| {
+        for (chunk, v) in buf.chunks_exact_mut(N).zip(values) {
+            chunk.copy_from_slice(&to_bytes(*v));
         }
         Ok(())
     })
 }
 
-fn u64_bytes<'py>(py: Python<'py>, values: &[u64]) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * 8, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
-            chunk.copy_from_slice(&v.to_ne_bytes());
+/// Bytes one environment of the batch needs at most: its slot, and its own world, grids
+/// and buffers (a fresh maze per episode), generously.
+const ENV_BYTES: usize = 256 * 1024;
+
+/// Refuses a batch that cannot be allocated (MemoryError naming `num_envs`) instead of
+/// letting the allocation abort the interpreter.
+fn check_size(num_envs: usize) -> PyResult<Vec<Slot>> {
+    let too_big = || {
+        PyMemoryError::new_err(format!(
+            "num_envs: {num_envs} environments need about {} MB, more than this machine has free",
+            num_envs.saturating_mul(ENV_BYTES) / 1_000_000
+        ))
+    };
+    let need = num_envs.checked_mul(ENV_BYTES).ok_or_else(too_big)?;
+    if let Some(free) = available_memory() {
+        if need > free {
+            return Err(too_big());
         }
-        Ok(())
-    })
+    }
+    let mut slots = Vec::new();
+    slots.try_reserve_exact(num_envs).map_err(|_| too_big())?;
+    Ok(slots)
+}
+
+/// The memory available to new allocations (Linux `MemAvailable`), if known.
+fn available_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+/// Everything a `VecSim` is rebuilt from (its pickled state, as JSON).
+#[derive(Serialize, Deserialize)]
+struct VecState {
+    observation: String,
+    step: String,
+    maze_seed: Option<u64>,
+    config: serde_json::Value,
+    num_threads: Option<usize>,
+    policy: Option<String>,
+    closed: bool,
+    envs: Vec<SlotState>,
+}
+
+/// One environment's part of [`VecState`].
+#[derive(Serialize, Deserialize)]
+struct SlotState {
+    faults: (Vec<(String, f64)>, bool),
+    needs_reset: bool,
+    episode: EpisodeState,
 }
 
 #[pymethods]
 impl VecSim {
     /// `num_envs` environments. `faults` holds one fault spec for all or one per
-    /// environment; `num_threads` workers step them (None: one per core; 1: no threads).
+    /// environment, or `sample` (scenario, weight) pairs drawn per episode in every
+    /// environment; `num_threads` workers step them (None: one per core; 1: no threads);
+    /// `policy` steps the batch itself; `step` is `wheels` or `fault-tolerant`.
     #[new]
-    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None))]
+    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -173,43 +251,61 @@ impl VecSim {
         config_json: Option<&str>,
         world: Option<&str>,
         num_threads: Option<usize>,
+        sample: Option<Vec<(String, f64)>>,
+        policy: Option<PyRef<'_, PyPolicy>>,
+        step: &str,
+        max_steps: Option<u32>,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(arg_error("num_envs", "must be at least 1"));
         }
         let kind = ObsKind::parse(observation)?;
-        let specs = fault_list(&faults, num_envs)?;
-        let cfg = sim_config(config_path, config_json, world)?;
+        let mode = StepMode::parse(step)?;
+        if mode == StepMode::FaultTolerant && kind != ObsKind::FaultAware {
+            return Err(arg_error(
+                "step",
+                "the fault-tolerant step observes fault-aware readings: use observation=\"fault-aware\"",
+            ));
+        }
+        let mut slots = check_size(num_envs)?;
+        let choices = match sample {
+            Some(items) => vec![Arc::new(FaultChoice::sampled(&items)?); num_envs],
+            None => fault_list(&faults, num_envs)?,
+        };
+        let mut cfg = sim_config(config_path, config_json, world)?;
+        crate::common::limit_steps(&mut cfg, max_steps)?;
         let encoder_bound = encoder_bound(&cfg);
+        if let (Some(p), None) = (&policy, max_steps) {
+            // A policy runs its own episode length, as the evaluation protocol does.
+            cfg.episode.max_steps = p.boxed().steps_per_episode();
+        }
         let proto = new_env(cfg)?;
-        let slots = specs
-            .into_iter()
-            .map(|fault| Slot {
-                env: proto.clone(),
-                seeds: EpisodeSeeds::new(0),
-                fault,
+        let (policy_state, boxed) = match &policy {
+            Some(p) => (Some(p.state_json()?), Some(p.boxed())),
+            None => (None, None),
+        };
+        for faults in choices {
+            slots.push(Slot {
+                runner: Runner::new(proto.clone()),
+                faults,
+                policy: boxed.as_ref().map(|p| p.clone_box()),
                 needs_reset: true,
-                episode_seed: 0,
                 out: Out::default(),
                 error: None,
-            })
-            .collect();
-        let pool = match num_threads {
-            Some(0) => return Err(arg_error("num_threads", "must be at least 1")),
-            Some(1) => None,
-            n => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n.unwrap_or(0))
-                    .build()
-                    .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
-            ),
-        };
+            });
+        }
+        let pool = thread_pool(num_threads)?;
         Ok(VecSim {
             slots,
-            kind,
-            encoder_bound,
-            maze_seed,
+            settings: Settings {
+                kind,
+                mode,
+                encoder_bound,
+                maze_seed,
+            },
             pool,
+            policy: policy_state,
+            closed: false,
             out: Batch::default(),
         })
     }
@@ -223,13 +319,31 @@ impl VecSim {
     /// Values per observation.
     #[getter]
     fn observation_size(&self) -> usize {
-        self.kind.size()
+        self.settings.obs_size()
+    }
+
+    /// Values per action.
+    #[getter]
+    fn action_size(&self) -> usize {
+        self.settings.mode.action_size()
     }
 
     /// The bound of the observation's encoder values (2 with the default motor).
     #[getter]
     fn encoder_bound(&self) -> f64 {
-        self.encoder_bound
+        self.settings.encoder_bound
+    }
+
+    /// Policy steps per episode.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.slots[0].runner.env.config().episode.max_steps
+    }
+
+    /// Whether a policy steps the batch.
+    #[getter]
+    fn has_policy(&self) -> bool {
+        self.policy.is_some()
     }
 
     /// Worker threads stepping the batch.
@@ -240,11 +354,25 @@ impl VecSim {
             .map_or(1, rayon::ThreadPool::current_num_threads)
     }
 
+    /// The fault scenarios of each environment (one name when its fault is fixed).
+    fn fault_names(&self) -> Vec<Vec<String>> {
+        self.slots.iter().map(|s| s.faults.names()).collect()
+    }
+
     /// Sets the faults of the following episodes (one spec for all, or one per env).
     fn set_faults(&mut self, faults: Vec<String>) -> PyResult<()> {
-        let specs = fault_list(&faults, self.slots.len())?;
-        for (slot, spec) in self.slots.iter_mut().zip(specs) {
-            slot.fault = spec;
+        let choices = fault_list(&faults, self.slots.len())?;
+        for (slot, c) in self.slots.iter_mut().zip(choices) {
+            slot.faults = c;
+        }
+        Ok(())
+    }
+
+    /// Sets every environment's following episodes to a draw from (scenario, weight) pairs.
+    fn set_sample(&mut self, sample: Vec<(String, f64)>) -> PyResult<()> {
+        let c = Arc::new(FaultChoice::sampled(&sample)?);
+        for slot in &mut self.slots {
+            slot.faults = c.clone();
         }
         Ok(())
     }
@@ -252,7 +380,12 @@ impl VecSim {
     /// Sets the maze of the following episodes (None: a fresh maze per episode).
     #[pyo3(signature = (maze_seed))]
     fn set_maze_seed(&mut self, maze_seed: Option<u64>) {
-        self.maze_seed = maze_seed;
+        self.settings.maze_seed = maze_seed;
+    }
+
+    /// Ends the batch: later calls of `reset` and `step` raise an error.
+    fn close(&mut self) {
+        self.closed = true;
     }
 
     /// Resets every environment; `seeds` gives each one's new seed base (None: continue its
@@ -262,6 +395,7 @@ impl VecSim {
         py: Python<'py>,
         seeds: Vec<Option<u64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        self.check_open("reset")?;
         if seeds.len() != self.slots.len() {
             return Err(arg_error(
                 "seed",
@@ -274,59 +408,61 @@ impl VecSim {
         }
         for (slot, seed) in self.slots.iter_mut().zip(&seeds) {
             if let Some(s) = seed {
-                slot.seeds = EpisodeSeeds::new(*s);
+                slot.runner.state.seeds = EpisodeSeeds::new(*s);
             }
         }
-        let (kind, bound, maze_seed) = (self.kind, self.encoder_bound, self.maze_seed);
+        let settings = &self.settings;
         let slots = &mut self.slots;
         let pool = &self.pool;
-        py.detach(|| run_all(pool, slots, |slot| slot.reset(kind, bound, maze_seed)));
+        py.detach(|| run_all(pool, slots, |slot| slot.reset(settings)));
         self.batch(py)
     }
 
-    /// Steps every environment with `actions`: N × 2 float64 wheel speeds in [−1, 1]
-    /// (row-major bytes, left then right). Returns a dict of bytearrays: `obs` (N × D
-    /// float64), `reward` (float64), `terminated`, `truncated` (uint8), `pose` (N × 3
-    /// float64), `distance` (float64), `coverage_cells`, `step` (float64), `working`
-    /// (N × 3 uint8), `episode_seed` (uint64).
-    fn step<'py>(&mut self, py: Python<'py>, actions: &[u8]) -> PyResult<Bound<'py, PyDict>> {
+    /// Steps every environment with `actions`: N × A float64 wheel speeds in [−1, 1]
+    /// (row-major bytes; A = [`VecSim::action_size`]), or, with a policy, `None` (the policy
+    /// acts). Returns a dict of bytearrays: `obs` (N × D float64), `reward` (float64),
+    /// `terminated`, `truncated` (uint8), `pose` (N × 3 float64), `distance` (float64),
+    /// `coverage_cells`, `step` (float64), `working` (N × 3 uint8), `episode_seed`
+    /// (uint64), `scenario` (uint32, the index into the env's [`VecSim::fault_names`]).
+    #[pyo3(signature = (actions))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: Option<&[u8]>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        self.check_open("step")?;
+        if self.slots.iter().any(|s| !s.runner.started()) {
+            return Err(PyRuntimeError::new_err(
+                "step: the environments have not been reset; call reset() before step()",
+            ));
+        }
         let n = self.slots.len();
-        if actions.len() != n * 16 {
-            return Err(arg_error(
+        let a = self.settings.mode.action_size();
+        let values = match (actions, self.policy.is_some()) {
+            (None, true) => vec![0.0; n * a],
+            (Some(_), true) => {
+                return Err(arg_error(
+                    "actions",
+                    "this vector env is stepped by its policy: give None",
+                ))
+            }
+            (None, false) => return Err(arg_error(
                 "actions",
-                format!(
-                    "expected {n} × 2 float64 values ({} bytes), got {} bytes",
-                    n * 16,
-                    actions.len()
-                ),
-            ));
-        }
-        let values: Vec<f64> = actions
-            .chunks_exact(8)
-            .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            return Err(arg_error(
-                "actions",
-                format!(
-                    "wheel speeds must be finite numbers in [-1, 1]; env {} has {}",
-                    k / 2,
-                    values[k]
-                ),
-            ));
-        }
-        let (kind, bound, maze_seed) = (self.kind, self.encoder_bound, self.maze_seed);
+                "expected the batch's actions (only a vector env with a policy steps without them)",
+            )),
+            (Some(bytes), false) => action_values(bytes, n, a)?,
+        };
+        let settings = &self.settings;
         let slots = &mut self.slots;
         let pool = &self.pool;
         py.detach(|| {
-            let work =
-                |(slot, a): (&mut Slot, &[f64])| slot.step(kind, bound, maze_seed, [a[0], a[1]]);
+            let work = |(slot, act): (&mut Slot, &[f64])| slot.step(settings, act);
             match pool {
-                None => slots.iter_mut().zip(values.chunks_exact(2)).for_each(work),
+                None => slots.iter_mut().zip(values.chunks_exact(a)).for_each(work),
                 Some(p) => p.install(|| {
                     slots
                         .par_iter_mut()
-                        .zip(values.par_chunks_exact(2))
+                        .zip(values.par_chunks_exact(a))
                         .with_min_len(16)
                         .for_each(work)
                 }),
@@ -334,6 +470,127 @@ impl VecSim {
         });
         self.batch(py)
     }
+
+    /// The pickled state: the settings, the policy, and each environment's seed sequence
+    /// and the moves of its current episode (restored by replaying them).
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let proto = &self.slots[0].runner.env;
+        let state = VecState {
+            observation: self.settings.kind.name().into(),
+            step: self.settings.mode.name().into(),
+            maze_seed: self.settings.maze_seed,
+            config: serde_json::to_value(proto.config()).map_err(runtime)?,
+            num_threads: self.pool.as_ref().map(|p| p.current_num_threads()),
+            policy: self.policy.clone(),
+            closed: self.closed,
+            envs: self
+                .slots
+                .iter()
+                .map(|s| SlotState {
+                    faults: s.faults.to_args(),
+                    needs_reset: s.needs_reset,
+                    episode: s.runner.state.clone(),
+                })
+                .collect(),
+        };
+        let text = serde_json::to_string(&state).map_err(runtime)?;
+        let restore = py.get_type::<VecSim>().getattr("_from_state")?;
+        Ok((restore, PyTuple::new(py, [text])?))
+    }
+
+    /// A `VecSim` from its pickled state ([`VecSim::__reduce__`]).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &str) -> PyResult<Self> {
+        let st: VecState = serde_json::from_str(state).map_err(|e| arg_error("state", e))?;
+        let config = serde_json::to_string(&st.config).map_err(runtime)?;
+        let policy = match &st.policy {
+            Some(text) => Some(Bound::new(py, PyPolicy::from_state_json(text)?)?),
+            None => None,
+        };
+        let mut v = VecSim::new(
+            st.envs.len(),
+            &st.observation,
+            vec!["none".into()],
+            st.maze_seed,
+            None,
+            Some(&config),
+            None,
+            st.num_threads.filter(|&n| n > 1).or(Some(1)),
+            None,
+            policy.as_ref().map(|p| p.borrow()),
+            &st.step,
+            None,
+        )?;
+        v.closed = st.closed;
+        let settings = v.settings.clone();
+        for (slot, s) in v.slots.iter_mut().zip(st.envs) {
+            slot.faults = Arc::new(FaultChoice::from_args(&s.faults.0, s.faults.1)?);
+            slot.needs_reset = s.needs_reset;
+            let mut last = None;
+            slot.runner
+                .restore(
+                    &settings,
+                    &slot.faults,
+                    s.episode,
+                    slot.policy.as_mut(),
+                    &mut |step| last = Some(*step),
+                )
+                .map_err(|e| arg_error("state", e))?;
+            if let Some(step) = last {
+                slot.record(&settings, &step);
+            }
+        }
+        Ok(v)
+    }
+}
+
+fn runtime(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+/// The worker pool of `num_threads` (None: one per core; 1: none, the caller's thread).
+fn thread_pool(num_threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match num_threads {
+        Some(0) => Err(arg_error("num_threads", "must be at least 1")),
+        Some(1) => Ok(None),
+        n => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.unwrap_or(0))
+            .build()
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}"))),
+    }
+}
+
+/// The actions of a batch from their bytes (N × A float64), checked.
+fn action_values(bytes: &[u8], n: usize, a: usize) -> PyResult<Vec<f64>> {
+    if bytes.len() != n * a * 8 {
+        return Err(arg_error(
+            "actions",
+            format!(
+                "expected {n} × {a} float64 values ({} bytes), got {} bytes",
+                n * a * 8,
+                bytes.len()
+            ),
+        ));
+    }
+    let values: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        return Err(arg_error(
+            "actions",
+            format!(
+                "wheel speeds must be finite numbers in [-1, 1]; env {} has {}",
+                k / a,
+                values[k]
+            ),
+        ));
+    }
+    Ok(values)
 }
 
 fn run_all(
@@ -347,10 +604,13 @@ fn run_all(
     }
 }
 
-fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<FaultSpec>> {
+fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<Arc<FaultChoice>>> {
     match faults.len() {
-        1 => Ok(vec![fault_spec(&faults[0])?; n]),
-        k if k == n => faults.iter().map(|f| fault_spec(f)).collect(),
+        1 => Ok(vec![Arc::new(FaultChoice::fixed(&faults[0])?); n]),
+        k if k == n => faults
+            .iter()
+            .map(|f| FaultChoice::fixed(f).map(Arc::new))
+            .collect(),
         k => Err(arg_error(
             "fault",
             format!("expected one fault spec or {n} (one per environment), got {k}"),
@@ -359,6 +619,15 @@ fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<FaultSpec>> {
 }
 
 impl VecSim {
+    fn check_open(&self, what: &str) -> PyResult<()> {
+        if self.closed {
+            return Err(PyRuntimeError::new_err(format!(
+                "{what}: the vector env is closed"
+            )));
+        }
+        Ok(())
+    }
+
     fn batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         if let Some((i, e)) = self
             .slots
@@ -370,19 +639,24 @@ impl VecSim {
                 "environment {i} could not reset: {e}"
             )));
         }
-        self.out.gather(&self.slots, self.kind.size());
+        self.out.gather(&self.slots, self.settings.obs_size());
         let b = &self.out;
         let d = PyDict::new(py);
-        d.set_item("obs", f64_bytes(py, &b.obs)?)?;
-        d.set_item("reward", f64_bytes(py, &b.reward)?)?;
+        let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
+        d.set_item("obs", f64s(&b.obs)?)?;
+        d.set_item("reward", f64s(&b.reward)?)?;
         d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
         d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
-        d.set_item("pose", f64_bytes(py, &b.pose)?)?;
-        d.set_item("distance", f64_bytes(py, &b.distance)?)?;
-        d.set_item("coverage_cells", f64_bytes(py, &b.coverage_cells)?)?;
-        d.set_item("step", f64_bytes(py, &b.step)?)?;
+        d.set_item("pose", f64s(&b.pose)?)?;
+        d.set_item("distance", f64s(&b.distance)?)?;
+        d.set_item("coverage_cells", f64s(&b.coverage_cells)?)?;
+        d.set_item("step", f64s(&b.step)?)?;
         d.set_item("working", PyByteArray::new(py, &b.working))?;
-        d.set_item("episode_seed", u64_bytes(py, &b.episode_seed)?)?;
+        d.set_item(
+            "episode_seed",
+            bytes_of(py, &b.episode_seed, u64::to_ne_bytes)?,
+        )?;
+        d.set_item("scenario", bytes_of(py, &b.scenario, u32::to_ne_bytes)?)?;
         Ok(d)
     }
 }

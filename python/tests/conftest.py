@@ -21,3 +21,12 @@ def ftnav_bin():
     if found:
         return found
     pytest.skip("no ftnav binary: build it with `cargo build -p ftnav-cli` or set FTNAV_BIN")
+
+
+def ray_runtime_env(folder):
+    """A Ray runtime env whose workers start in `folder` (an empty folder), so that they
+    import the installed ftnav, not the source folder python/ftnav/ (which has no compiled
+    module) when the tests run from python/."""
+    folder = Path(folder) / "ray-working-dir"
+    folder.mkdir(exist_ok=True)
+    return {"working_dir": str(folder)}

@@ -4,6 +4,7 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
 
 import ftnav
 
@@ -77,3 +78,43 @@ def test_train_matches_ftnav_train(ftnav_bin, tmp_path):
     # The finished checkpoint is taken up again: no more training, the same policy.
     again = ftnav.train("simple", out=tmp_path / "py", seed=3, on_generation=seen.append, **settings)
     assert again.weights == policy.weights and len(seen) == 3
+
+
+def test_the_wheel_installs_the_ftnav_command(tmp_path):
+    """`ftnav` on the PATH of the environment the package is installed in is the CLI, run
+    in-process by the native module (the same code as the Rust binary)."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    exe = shutil.which("ftnav", path=str(Path(sys.executable).parent))
+    if exe is None:
+        pytest.skip("the package is not installed with its scripts (pip install ./python)")
+    help_ = subprocess.run([exe, "--help"], capture_output=True, text=True, check=True)
+    assert "eval" in help_.stdout and "train" in help_.stdout
+    out = tmp_path / "eval"
+    subprocess.run([exe, "eval", "--policy", "simple", "--faults", "none", "--episodes", "5", "--out", str(out)], check=True)
+    results = json.loads((out / "results.json").read_text())
+    py = ftnav.evaluate("simple", faults="none", episodes=5)
+    assert results["results"] == py["results"]
+    bad = subprocess.run([exe, "eval", "--episodes", "nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "episodes" in bad.stderr
+
+
+def test_python_dash_m_ftnav_and_main():
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "ftnav", "--version"], capture_output=True, text=True)
+    assert r.returncode == 0 and "ftnav" in r.stdout
+    from ftnav.cli import main
+
+    assert main(["--help"]) == 0
+    assert main(["eval", "--no-such-flag"]) == 2
+
+
+@pytest.mark.parametrize("name", ["simple", "fault-tolerant", "paper-simple", "paper-fault-tolerant", "braitenberg", "reactive"])
+def test_evaluate_equals_ftnav_eval_for_every_shipped_policy(ftnav_bin, tmp_path, name):
+    cli, _ = run_eval(ftnav_bin, tmp_path, "--policy", name, "--faults", "none,front", "--episodes", "4", "--seed", "9")
+    py = ftnav.evaluate(name, faults="none,front", episodes=4, seed=9)
+    for key in ("ftnav_version", "seeds", "config", "results", "held_out_results"):
+        assert py[key] == cli[key], key

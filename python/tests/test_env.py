@@ -134,3 +134,53 @@ def test_render_shows_maze_robot_cones_and_trail():
 
     assert R._WALL in colours and R._ROBOT in colours and R._TRAIL in colours
     assert any(c[1] > c[0] + 20 for c in colours)  # greenish cone pixels
+
+
+@pytest.mark.parametrize("env_id", [i for i in gymnasium.registry if i.startswith("ftnav/")])
+def test_every_registered_id_has_its_episode_length_and_passes_check_env(env_id):
+    assert gymnasium.spec(env_id).max_episode_steps == 60
+    env = gymnasium.make(env_id)
+    assert env.spec.max_episode_steps == 60
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert [str(w.message) for w in caught] == []
+
+
+def episode_length(env, seed=11):
+    env.reset(seed=seed)
+    n = 0
+    while True:
+        _, _, term, trunc, _ = env.step([-0.04, 0.04])  # turns in place: survives
+        n += 1
+        if term or trunc:
+            return n, trunc
+
+
+def test_max_episode_steps_is_honoured_or_refused():
+    assert episode_length(gymnasium.make("ftnav/Maze-v0")) == (60, True)
+    assert episode_length(gymnasium.make("ftnav/Maze-v0", max_episode_steps=25)) == (25, True)
+    with pytest.raises(ValueError, match="^max_episode_steps: 100 is more than .*max_steps"):
+        gymnasium.make("ftnav/Maze-v0", max_episode_steps=100).reset(seed=0)
+    longer = {"episode": {"max_steps": 100}}
+    with pytest.raises(ValueError, match="^max_episode_steps: .*pass max_episode_steps=100"):
+        gymnasium.make("ftnav/Maze-v0", config=longer).reset(seed=0)
+    assert episode_length(gymnasium.make("ftnav/Maze-v0", config=longer, max_episode_steps=100)) == (100, True)
+    assert episode_length(ftnav.MazeEnv(config=longer)) == (100, True)
+
+
+def test_vector_episode_length():
+    def length(envs):
+        envs.reset(seed=11)
+        for n in range(1, 200):
+            _, _, term, trunc, _ = envs.step(np.tile([-0.04, 0.04], (2, 1)))
+            if trunc.all():
+                return n
+        return None
+
+    assert length(gymnasium.make_vec("ftnav/Maze-v0", num_envs=2)) == 60
+    assert length(gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, max_episode_steps=20)) == 20
+    with pytest.raises(ValueError, match="^max_episode_steps: "):
+        gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, max_episode_steps=100)
+    longer = {"episode": {"max_steps": 90}}
+    assert length(gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, config=longer, max_episode_steps=90)) == 90

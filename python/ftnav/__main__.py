@@ -1,0 +1,7 @@
+"""``python -m ftnav``: the ``ftnav`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
