@@ -17,8 +17,9 @@ import argparse
 import json
 import os
 import tempfile
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-import cma
+import cma  # type: ignore[import-untyped]  # pycma ships no type information
 import gymnasium
 import numpy as np
 
@@ -26,10 +27,13 @@ import ftnav
 
 LAYERS = (8, 32, 16, 16, 2)
 
+Layers = List[Tuple[np.ndarray, np.ndarray]]
 
-def unpack(weights: np.ndarray):
+
+def unpack(weights: np.ndarray) -> Layers:
     """(C, P) flat weights → per layer (W: C × out × in, b: C × out)."""
-    layers, offset = [], 0
+    layers: Layers = []
+    offset = 0
     for n_in, n_out in zip(LAYERS[:-1], LAYERS[1:]):
         w = weights[:, offset : offset + n_in * n_out].reshape(-1, n_out, n_in)
         offset += n_in * n_out
@@ -40,7 +44,7 @@ def unpack(weights: np.ndarray):
     return layers
 
 
-def forward(layers, obs: np.ndarray) -> np.ndarray:
+def forward(layers: Layers, obs: np.ndarray) -> np.ndarray:
     """obs: C × E × 8 → actions C × E × 2 (the network's outputs; the env maps a to
     round(50 a) motor units exactly as the simple policy does)."""
     x = obs
@@ -51,7 +55,7 @@ def forward(layers, obs: np.ndarray) -> np.ndarray:
     return x
 
 
-def episode_returns(envs, weights: np.ndarray, episodes: int, seed: int) -> np.ndarray:
+def episode_returns(envs: Any, weights: np.ndarray, episodes: int, seed: int) -> np.ndarray:
     """Mean episode return of each candidate (rows of ``weights``) over ``episodes``
     episodes with seeds ``seed … seed + episodes − 1``."""
     c = weights.shape[0]
@@ -65,14 +69,24 @@ def episode_returns(envs, weights: np.ndarray, episodes: int, seed: int) -> np.n
         obs, reward, terminated, truncated, _ = envs.step(actions)
         total += np.where(running, reward, 0.0)
         running &= ~(terminated | truncated)
-    return total.reshape(c, episodes).mean(axis=1)
+    means: np.ndarray = total.reshape(c, episodes).mean(axis=1)
+    return means
 
 
-def train(generations=20, popsize=16, episodes=8, sigma=0.1, seed=1, eval_episodes=32, num_threads=None, verbose=True):
+def train(
+    generations: int = 20,
+    popsize: int = 16,
+    episodes: int = 8,
+    sigma: float = 0.1,
+    seed: int = 1,
+    eval_episodes: int = 32,
+    num_threads: Optional[int] = None,
+    verbose: bool = True,
+) -> Dict[str, Any]:
     """Runs sep-CMA-ES (pycma with a diagonal covariance) and returns a dict with the
     final mean's weights and its return before and after training on ``eval_episodes``
     held-out episodes."""
-    dim = ftnav.load_policy("simple").weights.__len__()
+    dim = len(ftnav.load_policy("simple").weights or [])
     rng = np.random.default_rng(seed)
     # The trainer's fan-in scaling of the initial search: 1/sqrt(inputs) per layer.
     x0 = np.concatenate(
@@ -84,7 +98,7 @@ def train(generations=20, popsize=16, episodes=8, sigma=0.1, seed=1, eval_episod
     eval_envs = gymnasium.make_vec("ftnav/Maze-v0", num_envs=eval_episodes, num_threads=num_threads)
     eval_seed = 10**9  # held-out episode seeds, never used in training
     initial = float(episode_returns(eval_envs, x0[None, :], eval_episodes, eval_seed)[0])
-    history = []
+    history: List[Dict[str, Any]] = []
     for g in range(generations):
         candidates = np.array(es.ask())
         returns = episode_returns(train_envs, candidates, episodes, seed=1000 * (seed + 1) + g * episodes)
@@ -97,7 +111,7 @@ def train(generations=20, popsize=16, episodes=8, sigma=0.1, seed=1, eval_episod
     return {"weights": mean, "initial_return": initial, "final_return": final, "history": history}
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--generations", type=int, default=20)
     p.add_argument("--popsize", type=int, default=16)

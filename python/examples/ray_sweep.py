@@ -28,14 +28,30 @@ import argparse
 import csv
 import io
 import os
+import tempfile
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import ray
 
 import ftnav
 
 
+def local_runtime_env() -> Dict[str, Any]:
+    """Workers of a local instance start in an empty folder: started from inside
+    ``python/``, they would otherwise import the source folder ``python/ftnav/`` (which has
+    no compiled module) instead of the installed package."""
+    return {"working_dir": tempfile.mkdtemp(prefix="ftnav-ray-")}
+
+
 @ray.remote(num_cpus=1)
-def train_and_evaluate(seed, train_faults, settings, eval_faults, eval_episodes, out_root):
+def train_and_evaluate(
+    seed: int,
+    train_faults: List[str],
+    settings: Dict[str, Any],
+    eval_faults: List[str],
+    eval_episodes: int,
+    out_root: str,
+) -> Tuple[str, Dict[str, Any], str]:
     """One cell of the sweep: train, evaluate, return a row and the policy file."""
     import ftnav  # on the worker
 
@@ -44,14 +60,21 @@ def train_and_evaluate(seed, train_faults, settings, eval_faults, eval_episodes,
         "simple", out=os.path.join(out_root, name), seed=seed, faults=train_faults, threads=1, **settings
     )
     results = ftnav.evaluate(policy, faults=eval_faults, episodes=eval_episodes, threads=1)
-    row = {"seed": seed, "train_faults": ",".join(train_faults)}
+    row: Dict[str, Any] = {"seed": seed, "train_faults": ",".join(train_faults)}
     for entry in results["results"]:
         row[f"survival[{entry['fault']}]"] = entry["survival_rate"]
         row[f"return[{entry['fault']}]"] = entry["mean_return"]
     return name, row, policy.to_json()
 
 
-def sweep(seeds, fault_sets, settings, eval_faults, eval_episodes, out_root):
+def sweep(
+    seeds: List[int],
+    fault_sets: List[List[str]],
+    settings: Dict[str, Any],
+    eval_faults: List[str],
+    eval_episodes: int,
+    out_root: str,
+) -> List[Dict[str, Any]]:
     """Runs every (seed, fault set) as a Ray task; returns the rows in sweep order."""
     os.makedirs(os.path.join(out_root, "policies"), exist_ok=True)
     tasks = [
@@ -59,7 +82,7 @@ def sweep(seeds, fault_sets, settings, eval_faults, eval_episodes, out_root):
         for seed in seeds
         for faults in fault_sets
     ]
-    rows = []
+    rows: List[Dict[str, Any]] = []
     for name, row, policy_json in ray.get(tasks):
         path = os.path.join(out_root, "policies", f"{name}.json")
         with open(path + ".tmp", "w") as f:
@@ -69,7 +92,7 @@ def sweep(seeds, fault_sets, settings, eval_faults, eval_episodes, out_root):
     return rows
 
 
-def table(rows) -> str:
+def table(rows: List[Dict[str, Any]]) -> str:
     """The rows as CSV text."""
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(rows[0]))
@@ -78,7 +101,7 @@ def table(rows) -> str:
     return buf.getvalue()
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--address", default=None, help="Ray cluster address (auto, ray://HOST:10001); default: $RAY_ADDRESS or a local instance")
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local instance")
@@ -95,7 +118,7 @@ def main(argv=None):
     p.add_argument("--out", default="sweep")
     args = p.parse_args(argv)
 
-    settings = {
+    settings: Dict[str, Any] = {
         "generations": args.generations,
         "fine_tune": args.fine_tune,
         "population": args.population,
@@ -110,7 +133,7 @@ def main(argv=None):
         if args.address is not None or os.environ.get("RAY_ADDRESS"):
             ray.init(address=args.address)
         else:
-            ray.init(num_cpus=args.num_cpus, include_dashboard=False)
+            ray.init(num_cpus=args.num_cpus, include_dashboard=False, runtime_env=local_runtime_env())
     seeds = [int(s) for s in args.seeds.split(",")]
     fault_sets = [s.split(",") for s in args.fault_sets.split(";")]
     rows = sweep(seeds, fault_sets, settings, args.eval_faults.split(","), args.eval_episodes, args.out)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 
@@ -36,6 +36,12 @@ def world_arg(world: Union[None, str, "os.PathLike[str]"]) -> Optional[str]:
     raise TypeError(f"world: expected a world kind or a map file path, got {type(world).__name__}")
 
 
+@overload
+def seed_arg(value: None, name: str) -> None: ...
+@overload
+def seed_arg(value: int, name: str) -> int: ...
+@overload
+def seed_arg(value: Any, name: str) -> Optional[int]: ...
 def seed_arg(value: Any, name: str) -> Optional[int]:
     """A non-negative 64-bit integer or None."""
     if value is None:

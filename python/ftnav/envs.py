@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from types import FrameType
 from typing import Any, Dict, Optional, Tuple
 
 import gymnasium
@@ -56,7 +57,7 @@ def _time_limit_around(env: gymnasium.Env) -> Optional[int]:
     A wrapper is not visible from the environment it wraps, so this looks at the callers'
     frames (a handful, once per environment).
     """
-    frame = sys._getframe(2)
+    frame: Optional[FrameType] = sys._getframe(2)
     for _ in range(12):
         if frame is None:
             return None

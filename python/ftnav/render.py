@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import math
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
+
+Point = Tuple[float, float]
+Color = Tuple[int, int, int]
+Region = Tuple[Tuple[slice, slice], np.ndarray, np.ndarray]
 
 _BACKGROUND = (255, 255, 255)
 _WALL = (20, 20, 20)
@@ -22,7 +27,7 @@ MARGIN_PX = 12
 class Canvas:
     """Pixels over the world's bounding box (y up in the world, down in the image)."""
 
-    def __init__(self, bounds):
+    def __init__(self, bounds: Sequence[float]) -> None:
         x0, y0, x1, y1 = bounds
         w, h = max(x1 - x0, 1e-6), max(y1 - y0, 1e-6)
         self.scale = (LONG_SIDE_PX - 2 * MARGIN_PX) / max(w, h)
@@ -32,10 +37,10 @@ class Canvas:
         self.img = np.empty((self.height, self.width, 3), dtype=np.uint8)
         self.img[:] = _BACKGROUND
 
-    def px(self, x, y):
+    def px(self, x: float, y: float) -> Point:
         return (MARGIN_PX + (x - self.x0) * self.scale, MARGIN_PX + (self.y1 - y) * self.scale)
 
-    def _region(self, xs, ys, pad):
+    def _region(self, xs: Sequence[float], ys: Sequence[float], pad: float) -> Optional[Region]:
         c0 = max(int(math.floor(min(xs) - pad)), 0)
         c1 = min(int(math.ceil(max(xs) + pad)) + 1, self.width)
         r0 = max(int(math.floor(min(ys) - pad)), 0)
@@ -46,14 +51,14 @@ class Canvas:
         rows = np.arange(r0, r1) + 0.5
         return (slice(r0, r1), slice(c0, c1)), cols[None, :], rows[:, None]
 
-    def _paint(self, where, mask, color, alpha=1.0):
+    def _paint(self, where: Tuple[slice, slice], mask: np.ndarray, color: Color, alpha: float = 1.0) -> None:
         patch = self.img[where]
         if alpha >= 1.0:
             patch[mask] = color
         else:
             patch[mask] = (patch[mask] * (1 - alpha) + np.array(color) * alpha).astype(np.uint8)
 
-    def line(self, a, b, width_px, color):
+    def line(self, a: Point, b: Point, width_px: float, color: Color) -> None:
         (ax, ay), (bx, by) = self.px(*a), self.px(*b)
         reg = self._region((ax, bx), (ay, by), width_px)
         if reg is None:
@@ -65,7 +70,7 @@ class Canvas:
         d2 = (cx - ax - t * dx) ** 2 + (cy - ay - t * dy) ** 2
         self._paint(where, d2 <= (width_px / 2) ** 2, color)
 
-    def disk(self, c, radius_m, color):
+    def disk(self, c: Point, radius_m: float, color: Color) -> None:
         cx0, cy0 = self.px(*c)
         r = radius_m * self.scale
         reg = self._region((cx0,), (cy0,), r + 1)
@@ -74,7 +79,9 @@ class Canvas:
         where, cx, cy = reg
         self._paint(where, (cx - cx0) ** 2 + (cy - cy0) ** 2 <= r * r, color)
 
-    def wedge(self, apex, direction, half_angle, radius_m, color, alpha):
+    def wedge(
+        self, apex: Point, direction: float, half_angle: float, radius_m: float, color: Color, alpha: float
+    ) -> None:
         ax, ay = self.px(*apex)
         r = max(radius_m * self.scale, 1.0)
         reg = self._region((ax,), (ay,), r + 1)
@@ -88,7 +95,7 @@ class Canvas:
         self._paint(where, mask, color, alpha)
 
 
-def draw(data) -> np.ndarray:
+def draw(data: Dict[str, Any]) -> np.ndarray:
     """An RGB image (H × W × 3, uint8) of the state described by ``Sim.render_data()``."""
     c = Canvas(data["bounds"])
     for apex_x, apex_y, direction, half, reading, working in data["cones"]:

@@ -55,7 +55,7 @@ def test_pycma_forward_matches_the_simple_policy():
 def test_ray_sweep_on_a_local_instance(tmp_path):
     ray = pytest.importorskip("ray")
     example = load("ray_sweep")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, runtime_env=example.local_runtime_env())
     try:
         rows = example.main(
             [
@@ -80,3 +80,17 @@ def test_ray_sweep_on_a_local_instance(tmp_path):
     assert all(0.0 <= float(r["survival[none]"]) <= 1.0 for r in table)
     assert len(list((tmp_path / "policies").glob("*.json"))) == 4
     assert (tmp_path / "seed1-none" / "checkpoint.json").is_file()
+
+
+def test_the_examples_pass_mypy_strict_against_the_stubs(tmp_path):
+    """The package's type stubs (ftnav/_ftnav.pyi, py.typed) type the examples."""
+    pytest.importorskip("mypy")
+    import subprocess
+    import sys
+
+    files = [str(EXAMPLES / "pycma_train.py"), str(EXAMPLES / "ray_sweep.py")]
+    r = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--cache-dir", str(tmp_path / "mypy"), *files],
+        capture_output=True, text=True, cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
