@@ -101,10 +101,11 @@ def test_the_wheel_installs_the_ftnav_command(tmp_path):
     assert bad.returncode == 2 and "episodes" in bad.stderr
 
 
-def test_python_dash_m_ftnav_and_main():
+def test_python_dash_m_ftnav_and_main(tmp_path):
     import sys
 
-    r = subprocess.run([sys.executable, "-m", "ftnav", "--version"], capture_output=True, text=True)
+    # `-m` puts the working folder first on sys.path: run it outside python/.
+    r = subprocess.run([sys.executable, "-m", "ftnav", "--version"], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0 and "ftnav" in r.stdout
     from ftnav.cli import main
 
