@@ -349,11 +349,10 @@ impl PyPolicy {
                 let c = self.command_row(i, row)?;
                 out.extend(c.iter().map(|&v| f64::from(v) / MAX_COMMAND));
             }
-            let a = if n == 0 {
-                self.action_size(d)
-            } else {
-                out.len() / n
-            };
+            let a = out
+                .len()
+                .checked_div(n)
+                .unwrap_or_else(|| self.action_size(d));
             return ndarray(py, &out, n, a);
         }
         let values = vector_arg(obs, "obs")?;

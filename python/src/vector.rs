@@ -269,7 +269,11 @@ impl VecSim {
         }
         let mut slots = check_size(num_envs)?;
         let choices = match sample {
-            Some(items) => vec![Arc::new(FaultChoice::sampled(&items)?); num_envs],
+            Some(items) => {
+                // One choice shared by every environment.
+                let shared = Arc::new(FaultChoice::sampled(&items)?);
+                vec![shared; num_envs]
+            }
             None => fault_list(&faults, num_envs)?,
         };
         let mut cfg = sim_config(config_path, config_json, world)?;
@@ -606,7 +610,10 @@ fn run_all(
 
 fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<Arc<FaultChoice>>> {
     match faults.len() {
-        1 => Ok(vec![Arc::new(FaultChoice::fixed(&faults[0])?); n]),
+        1 => {
+            let shared = Arc::new(FaultChoice::fixed(&faults[0])?);
+            Ok(vec![shared; n])
+        }
         k if k == n => faults
             .iter()
             .map(|f| FaultChoice::fixed(f).map(Arc::new))

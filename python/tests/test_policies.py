@@ -97,3 +97,15 @@ def test_make_vec_with_a_policy_object():
     assert obs.shape == (3, 8) and r.shape == (3,)
     with pytest.raises(ValueError, match="^actions: "):
         envs.step(np.zeros((3, 2)))
+
+
+def test_check_env_passes_on_the_fault_tolerant_step():
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("ftnav/MazeFaultAware-v0", step="fault-tolerant", faults="all")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert [str(w.message) for w in caught] == []
