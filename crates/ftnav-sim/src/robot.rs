@@ -312,6 +312,7 @@ pub fn lag_pieces(
         .max(start[1].abs());
     let mut speeds = start;
     let mut t = 0.0;
+    let mut grid = LagGrid::new(tau);
     while t < plan.duration {
         let gap = [speeds[0] - target[0], speeds[1] - target[1]];
         let gap_max = gap[0].abs().max(gap[1].abs());
@@ -327,22 +328,107 @@ pub fn lag_pieces(
         }
         // Change of turning rate over a piece of length dt: |Δgap_r − Δgap_l| / L · (1 − e^{−dt/τ}).
         let turn_gap = (gap[1] - gap[0]).abs() / axle_track;
-        let piece_error = |dt: f64| speed_bound * dt * dt * turn_gap * -(-dt / tau).exp_m1() / 8.0;
-        let mut dt = motor.substep.min(remaining);
-        while 2.0 * dt <= remaining && piece_error(2.0 * dt) <= PIECE_TOLERANCE {
+        let piece_error = |dt: f64, m: f64| speed_bound * dt * dt * turn_gap * m / 8.0;
+        // Pieces are substep · 2^k long (k on the grid), or the rest of a short move.
+        let (mut dt, mut k) = if motor.substep <= remaining {
+            (motor.substep, Some(0))
+        } else {
+            (remaining, None)
+        };
+        while 2.0 * dt <= remaining {
+            let next = k.map(|k| k + 1);
+            if piece_error(2.0 * dt, grid.mean_factor(next, 2.0 * dt)) > PIECE_TOLERANCE {
+                break;
+            }
             dt *= 2.0;
+            k = next;
         }
-        let mean = mean_speeds(speeds, target, tau, dt);
+        let mean = grid.mean_speeds(k, speeds, target, dt);
         if !emit(Piece {
             speeds: mean,
             duration: dt,
         }) {
-            return end_speeds(speeds, target, tau, dt);
+            return grid.end_speeds(k, speeds, target, dt);
         }
-        speeds = end_speeds(speeds, target, tau, dt);
+        speeds = grid.end_speeds(k, speeds, target, dt);
         t += dt;
     }
     speeds
+}
+
+/// The exponentials of the lag for pieces of `substep · 2^k`, computed once per move
+/// (a move's pieces and their doubling search meet the same few lengths again and again).
+/// Each value is the same expression of the same `dt` as the direct computation, so the
+/// results are bit for bit those of [`mean_speeds`] and [`end_speeds`].
+struct LagGrid {
+    tau: f64,
+    /// `−expm1(−dt/τ)` per k, NaN while not computed.
+    mean: [f64; LAG_GRID],
+    /// `exp(−dt/τ)` per k, NaN while not computed.
+    end: [f64; LAG_GRID],
+}
+
+/// Piece lengths kept by [`LagGrid`] (substep · 2^k for k below this).
+const LAG_GRID: usize = 24;
+
+impl LagGrid {
+    fn new(tau: f64) -> Self {
+        LagGrid {
+            tau,
+            mean: [f64::NAN; LAG_GRID],
+            end: [f64::NAN; LAG_GRID],
+        }
+    }
+
+    /// `−expm1(−dt/τ)` for a piece of length `dt` (= substep · 2^k when `k` is given).
+    #[inline]
+    fn mean_factor(&mut self, k: Option<usize>, dt: f64) -> f64 {
+        let tau = self.tau;
+        let direct = || -(-dt / tau).exp_m1();
+        match k.filter(|&k| k < LAG_GRID) {
+            Some(k) => {
+                if self.mean[k].is_nan() {
+                    self.mean[k] = direct();
+                }
+                self.mean[k]
+            }
+            None => direct(),
+        }
+    }
+
+    #[inline]
+    fn mean_speeds(
+        &mut self,
+        k: Option<usize>,
+        v: [f64; 2],
+        target: [f64; 2],
+        dt: f64,
+    ) -> [f64; 2] {
+        // As `mean_speeds`: f = τ/dt · (1 − e^{−dt/τ}).
+        let f = self.tau / dt * self.mean_factor(k, dt);
+        [
+            target[0] + (v[0] - target[0]) * f,
+            target[1] + (v[1] - target[1]) * f,
+        ]
+    }
+
+    #[inline]
+    fn end_speeds(&mut self, k: Option<usize>, v: [f64; 2], target: [f64; 2], dt: f64) -> [f64; 2] {
+        let tau = self.tau;
+        let e = match k.filter(|&k| k < LAG_GRID) {
+            Some(k) => {
+                if self.end[k].is_nan() {
+                    self.end[k] = (-dt / tau).exp();
+                }
+                self.end[k]
+            }
+            None => (-dt / tau).exp(),
+        };
+        [
+            target[0] + (v[0] - target[0]) * e,
+            target[1] + (v[1] - target[1]) * e,
+        ]
+    }
 }
 
 #[inline]
