@@ -23,11 +23,12 @@ second also given: lower when other processes share the core).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import statistics
 import time
-from typing import Any, Callable, Dict, List, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import gymnasium
 import numpy as np
@@ -54,12 +55,19 @@ def measure(envs: Any, seconds: float, policy: bool = False) -> Tuple[float, flo
     return steps / cpu, steps / wall
 
 
+def measure_rust(run: Callable[[], Tuple[int, float]]) -> Tuple[float, float]:
+    """(steps per CPU second, per wall second) of a Rust measurement on this thread."""
+    cpu0 = time.process_time()
+    steps, wall = run()
+    return steps / (time.process_time() - cpu0), steps / wall
+
+
 def pin(cores: List[int]) -> None:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, set(cores))
 
 
-def main(argv: Any = None) -> List[Dict[str, Any]]:
+def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sizes", default="1,64,1024")
     p.add_argument("--sync-sizes", default="1,64", help="sizes also measured with SyncVectorEnv")
@@ -79,14 +87,21 @@ def main(argv: Any = None) -> List[Dict[str, Any]]:
     pin([args.core])
     rows: Dict[str, Callable[[], Tuple[float, float]]] = {}
     s = args.seconds
-    rows["rust reference (policy steps)"] = lambda: (_ftnav.bench_reference(s),) * 2
-    rows[f"rust random, N={big}"] = lambda: (_ftnav.bench_random_batch(big, s, 0),) * 2
+
+    def reference() -> Tuple[int, float]:
+        return _ftnav.bench_reference(s)
+
+    def random_batch() -> Tuple[int, float]:
+        return _ftnav.bench_random_batch(big, s, 0)
+
+    rows["rust reference (policy steps)"] = lambda: measure_rust(reference)
+    rows[f"rust random, N={big}"] = lambda: measure_rust(random_batch)
     for n in sizes:
         envs = gymnasium.make_vec("ftnav/Maze-v0", num_envs=n, num_threads=1)
-        rows[f"make_vec, N={n}"] = lambda e=envs: measure(e, s)
+        rows[f"make_vec, N={n}"] = functools.partial(measure, envs, s)
         if n in sync_sizes:
             sync = SyncVectorEnv([lambda: ftnav.MazeEnv() for _ in range(n)])
-            rows[f"sync, N={n}"] = lambda e=sync: measure(e, s)
+            rows[f"sync, N={n}"] = functools.partial(measure, sync, s)
     with_policy = gymnasium.make_vec("ftnav/Maze-v0", num_envs=big, num_threads=1, policy="simple")
     rows[f"make_vec policy=simple, N={big}"] = lambda: measure(with_policy, s, policy=True)
     rows[f"make_vec num_threads=2, N={big} (wall)"] = lambda: (measure(threaded, s)[1],) * 2
@@ -101,7 +116,7 @@ def main(argv: Any = None) -> List[Dict[str, Any]]:
     wall = {k: statistics.median(w for _, w in v) for k, v in runs.items()}
     ref = med["rust reference (policy steps)"]
     print()
-    print(f"| row | env steps/CPU-s | steps/wall-s | vs rust reference |")
+    print("| row | env steps/CPU-s | steps/wall-s | vs rust reference |")
     print("|---|---:|---:|---:|")
     for k in rows:
         print(f"| {k} | {med[k]:,.0f} | {wall[k]:,.0f} | {med[k] / ref:.0%} |")

@@ -10,11 +10,11 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use std::time::Instant;
 
-/// Policy steps per second of `ftnav bench`'s reference workload (full-length episodes
-/// of a fixed command, a fresh maze each) on the calling thread, GIL released, over at
-/// least `seconds`.
+/// `ftnav bench`'s reference workload (full-length episodes of a fixed command, a fresh
+/// maze each) on the calling thread, GIL released, for at least `seconds`: returns the
+/// policy steps run and the wall-clock seconds they took.
 #[pyfunction]
-pub fn bench_reference(py: Python<'_>, seconds: f64) -> PyResult<f64> {
+pub fn bench_reference(py: Python<'_>, seconds: f64) -> PyResult<(u64, f64)> {
     let mut env = new_env(SimConfig::default())?;
     py.detach(|| {
         run_reference_episodes(&mut env, 0xABCD, 0, 20, true)?;
@@ -24,12 +24,12 @@ pub fn bench_reference(py: Python<'_>, seconds: f64) -> PyResult<f64> {
             steps += run_reference_episodes(&mut env, 2019, first, 50, true)?.steps;
             first += 50;
         }
-        Ok(steps as f64 / t.elapsed().as_secs_f64())
+        Ok((steps, t.elapsed().as_secs_f64()))
     })
     .map_err(|e: ftnav_sim::env::EnvError| PyRuntimeError::new_err(e.to_string()))
 }
 
-/// Env steps per second of `num_envs` environments stepped as the vector env steps them
+/// The env steps (and their wall-clock seconds) of `num_envs` environments stepped as the vector env steps them
 /// (next-step autoreset, fresh mazes) with uniform random actions drawn in Rust, on the
 /// calling thread with no Python in the loop, over at least `seconds`: the same workload
 /// as the benchmark's random actions without the interpreter.
@@ -39,7 +39,7 @@ pub fn bench_random_batch(
     num_envs: usize,
     seconds: f64,
     seed: u64,
-) -> PyResult<f64> {
+) -> PyResult<(u64, f64)> {
     if num_envs == 0 {
         return Err(arg_error("num_envs", "must be at least 1"));
     }
@@ -87,7 +87,7 @@ pub fn bench_random_batch(
             }
         }
         std::hint::black_box(obs);
-        Ok(steps as f64 / t.elapsed().as_secs_f64())
+        Ok((steps, t.elapsed().as_secs_f64()))
     })
     .map_err(|e: ftnav_sim::env::EnvError| PyRuntimeError::new_err(e.to_string()))
 }
