@@ -13,7 +13,7 @@ from ._config import config_args, fault_list, faults_arg, float_array, positive_
 from .envs import REGISTERED_MAX_EPISODE_STEPS, check_episode_limit
 from .spaces import action_space, fault_tolerant_observation_space, observation_space
 
-_RESET_OPTIONS = ("fault", "faults", "maze_seed")
+_RESET_OPTIONS = ("fault", "faults", "maze_seed", "perception")
 
 
 def _autoreset_arg(mode: Any) -> AutoresetMode:
@@ -54,7 +54,9 @@ class MazeVectorEnv(VectorEnv):
     ``policy`` (a :class:`ftnav.Policy` or a policy name) steps the batch inside Rust:
     ``step(None)`` then runs one step of the policy in every environment (the
     fault-tolerant policies with their perception moves). ``step="fault-tolerant"`` is
-    the fault-tolerant step interface of :class:`ftnav.MazeEnv`. ``max_episode_steps``
+    the fault-tolerant step interface of :class:`ftnav.MazeEnv`: ``reset(options=
+    {"perception": (N, 6)})`` gives the first perception moves, and at an autoreset the
+    action's perception moves (values 3–8) are the new episode's first ones. ``max_episode_steps``
     shortens the episodes (at most the configured length); with a policy the episodes
     last the policy's ``steps_per_episode`` of its own ``step_seconds`` (as in ``ftnav
     eval``) unless a limit other than the registered 60 is given.
@@ -171,10 +173,16 @@ class MazeVectorEnv(VectorEnv):
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
         if seed is None or isinstance(seed, (int, np.integer)):
             super().reset(seed=seed_arg(seed, "seed"))
+        perception: Optional[bytes] = None
         if options:
             for key in options:
                 if key not in _RESET_OPTIONS:
                     raise ValueError(f"options: unknown key {key!r}; valid: {', '.join(_RESET_OPTIONS)}")
+            if "perception" in options:
+                p = float_array(options["perception"], "perception")
+                if p.shape != (self.num_envs, 6):
+                    raise ValueError(f"perception: expected shape ({self.num_envs}, 6), got shape {p.shape}")
+                perception = p.tobytes()
             if "fault" in options:
                 self._sim.set_faults(fault_list(options["fault"]))
             if "faults" in options:
@@ -198,7 +206,7 @@ class MazeVectorEnv(VectorEnv):
             if len(seeds) != n:
                 raise ValueError(f"seed: expected {n} seeds (one per environment), got {len(seeds)}")
         self._seeded = True
-        out = self._sim.reset(seeds)
+        out = self._sim.reset(seeds, perception)
         obs, _, _, _, info = self._unpack(out)
         return obs, info
 

@@ -315,10 +315,26 @@ impl PyPolicy {
 
     /// Forgets per-episode state (call after every reset; for the fault-tolerant policy
     /// the fused state of every row).
-    fn reset(&mut self) {
-        self.policy.reset();
-        if let Some(ft) = &mut self.ft {
-            ft.states = vec![[0.0; STATE]];
+    ///
+    /// `rows` (a list of row indices) forgets only those rows' states, for the
+    /// environments of a batch that started a new episode.
+    #[pyo3(signature = (rows = None))]
+    fn reset(&mut self, rows: Option<Vec<usize>>) {
+        match (rows, &mut self.ft) {
+            (None, ft) => {
+                self.policy.reset();
+                if let Some(ft) = ft {
+                    ft.states = vec![[0.0; STATE]];
+                }
+            }
+            (Some(rows), Some(ft)) => {
+                for i in rows {
+                    if let Some(s) = ft.states.get_mut(i) {
+                        *s = [0.0; STATE];
+                    }
+                }
+            }
+            (Some(_), None) => {}
         }
     }
 

@@ -79,8 +79,10 @@ impl Slot {
         o.scenario = self.runner.scenario() as u32;
     }
 
-    fn reset(&mut self, s: &Settings) {
-        match self.runner.reset(s, &self.faults, [0; 6]) {
+    /// Starts the next episode; `perception`: the first perception moves of a
+    /// fault-tolerant step (motor units).
+    fn reset(&mut self, s: &Settings, perception: [i32; 6]) {
+        match self.runner.reset(s, &self.faults, perception) {
             Ok(()) => {
                 self.needs_reset = false;
                 if let Some(p) = &mut self.policy {
@@ -95,7 +97,13 @@ impl Slot {
 
     fn step(&mut self, s: &Settings, action: &[f64]) {
         if self.needs_reset {
-            self.reset(s);
+            // At an autoreset of the fault-tolerant step, the action's perception moves
+            // (its values 3..8) are the new episode's first ones; its movement is ignored.
+            let perception = match s.mode {
+                StepMode::FaultTolerant => motor_units(&action[2..8]),
+                StepMode::Wheels => [0; 6],
+            };
+            self.reset(s, perception);
             return;
         }
         let step = match &mut self.policy {
@@ -276,6 +284,12 @@ impl VecSim {
             }
             None => fault_list(&faults, num_envs)?,
         };
+        if policy.is_some() && mode == StepMode::FaultTolerant {
+            return Err(arg_error(
+                "step",
+                "a vector env stepped by its policy runs the policy's own step: use step=\"wheels\"",
+            ));
+        }
         let mut cfg = sim_config(config_path, config_json, world)?;
         crate::common::limit_steps(&mut cfg, max_steps)?;
         let encoder_bound = encoder_bound(&cfg);
@@ -394,12 +408,22 @@ impl VecSim {
 
     /// Resets every environment; `seeds` gives each one's new seed base (None: continue its
     /// seed sequence). Returns the batch arrays as in [`VecSim::step`].
+    #[pyo3(signature = (seeds, perception = None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         seeds: Vec<Option<u64>>,
+        perception: Option<&[u8]>,
     ) -> PyResult<Bound<'py, PyDict>> {
         self.check_open("reset")?;
+        let n = self.slots.len();
+        let perception: Vec<[i32; 6]> = match perception {
+            Some(bytes) => action_values(bytes, n, 6, "perception")?
+                .chunks_exact(6)
+                .map(motor_units)
+                .collect(),
+            None => vec![[0; 6]; n],
+        };
         if seeds.len() != self.slots.len() {
             return Err(arg_error(
                 "seed",
@@ -418,7 +442,19 @@ impl VecSim {
         let settings = &self.settings;
         let slots = &mut self.slots;
         let pool = &self.pool;
-        py.detach(|| run_all(pool, slots, |slot| slot.reset(settings)));
+        py.detach(|| match pool {
+            None => slots
+                .iter_mut()
+                .zip(&perception)
+                .for_each(|(slot, p)| slot.reset(settings, *p)),
+            Some(pool) => pool.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(perception.par_iter())
+                    .with_min_len(16)
+                    .for_each(|(slot, p)| slot.reset(settings, *p))
+            }),
+        });
         self.batch(py)
     }
 
@@ -454,7 +490,7 @@ impl VecSim {
                 "actions",
                 "expected the batch's actions (only a vector env with a policy steps without them)",
             )),
-            (Some(bytes), false) => action_values(bytes, n, a)?,
+            (Some(bytes), false) => action_values(bytes, n, a, "actions")?,
         };
         let settings = &self.settings;
         let slots = &mut self.slots;
@@ -568,11 +604,11 @@ fn thread_pool(num_threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>
     }
 }
 
-/// The actions of a batch from their bytes (N × A float64), checked.
-fn action_values(bytes: &[u8], n: usize, a: usize) -> PyResult<Vec<f64>> {
+/// The actions of a batch from their bytes (N × A float64), checked; errors name `arg`.
+fn action_values(bytes: &[u8], n: usize, a: usize, arg: &str) -> PyResult<Vec<f64>> {
     if bytes.len() != n * a * 8 {
         return Err(arg_error(
-            "actions",
+            arg,
             format!(
                 "expected {n} × {a} float64 values ({} bytes), got {} bytes",
                 n * a * 8,
@@ -586,7 +622,7 @@ fn action_values(bytes: &[u8], n: usize, a: usize) -> PyResult<Vec<f64>> {
         .collect();
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
         return Err(arg_error(
-            "actions",
+            arg,
             format!(
                 "wheel speeds must be finite numbers in [-1, 1]; env {} has {}",
                 k / a,
@@ -597,15 +633,15 @@ fn action_values(bytes: &[u8], n: usize, a: usize) -> PyResult<Vec<f64>> {
     Ok(values)
 }
 
-fn run_all(
-    pool: &Option<rayon::ThreadPool>,
-    slots: &mut [Slot],
-    f: impl Fn(&mut Slot) + Sync + Send,
-) {
-    match pool {
-        None => slots.iter_mut().for_each(f),
-        Some(p) => p.install(|| slots.par_iter_mut().with_min_len(16).for_each(f)),
+/// Wheel speeds in [−1, 1] (three perception moves) as motor units.
+fn motor_units(values: &[f64]) -> [i32; 6] {
+    let mut out = [0; 6];
+    for (k, pair) in values.chunks_exact(2).enumerate() {
+        let c = crate::common::command([pair[0], pair[1]]);
+        out[2 * k] = c.left;
+        out[2 * k + 1] = c.right;
     }
+    out
 }
 
 fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<Arc<FaultChoice>>> {

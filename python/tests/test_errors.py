@@ -157,5 +157,12 @@ def test_conversion_errors_name_their_argument():
         ftnav.MazeEnv(observation="fault-aware", step="fault-tolerant").reset(options={"perception": [0.0] * 5})
     with pytest.raises(ValueError, match="^step: "):
         ftnav.MazeEnv(step="fault-tolerant")
+    with pytest.raises(ValueError, match="^step: "):
+        ftnav.MazeVectorEnv(num_envs=2, observation="fault-aware", step="fault-tolerant", policy="fault-tolerant")
+    ft = ftnav.MazeVectorEnv(num_envs=2, observation="fault-aware", step="fault-tolerant")
+    with pytest.raises(ValueError, match="^perception: "):
+        ft.reset(seed=0, options={"perception": np.zeros((2, 5))})
+    with pytest.raises((TypeError, ValueError), match="^perception: "):
+        ft.reset(seed=0, options={"perception": "fast"})
     with pytest.raises(ValueError, match="^obs: "):
         ftnav.load_policy("simple").act(np.zeros(39))

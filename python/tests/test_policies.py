@@ -109,3 +109,44 @@ def test_check_env_passes_on_the_fault_tolerant_step():
         warnings.simplefilter("always")
         check_env(env.unwrapped)
     assert [str(w.message) for w in caught] == []
+
+
+def test_fault_tolerant_step_in_the_vector_env_with_autoresets_equals_single_envs():
+    """The shipped fault-tolerant policy on a batch of fault-tolerant steps: reset's
+    perception moves per env, and at an autoreset the action's perception moves, give
+    the episodes of single environments (two episodes per env)."""
+    n, base, fault = 4, 50, "left"
+    p = ftnav.load_policy("fault-tolerant")
+    envs = ftnav.MazeVectorEnv(num_envs=n, observation="fault-aware", step="fault-tolerant", fault=fault)
+    obs, _ = envs.reset(seed=base, options={"perception": p.perception(rows=n)})
+    returns = [[0.0] for _ in range(n)]
+    ended = np.zeros(n, bool)
+    episodes = np.zeros(n, int)
+    while (episodes < 2).any():
+        a = p.act(obs)
+        if ended.any():
+            rows = np.flatnonzero(ended).tolist()
+            p.reset(rows=rows)
+            a[rows, 2:] = p.perception(rows=n)[rows]
+        obs, r, term, trunc, _ = envs.step(a)
+        for i in range(n):
+            if not ended[i] and episodes[i] < 2:
+                returns[i][-1] += r[i]
+        episodes += ended
+        for i in np.flatnonzero(ended & (episodes < 2)):
+            returns[i].append(0.0)
+        ended = term | trunc
+    single = ftnav.MazeEnv(observation="fault-aware", step="fault-tolerant", fault=fault)
+    for i in range(n):
+        got = []
+        for k in range(2):
+            q = ftnav.load_policy("fault-tolerant")
+            o, _ = single.reset(seed=base + i if k == 0 else None, options={"perception": q.perception()})
+            ret = 0.0
+            while True:
+                o, r1, te, tr, _ = single.step(q.act(o))
+                ret += r1
+                if te or tr:
+                    break
+            got.append(ret)
+        assert returns[i][:2] == pytest.approx(got, abs=1e-9)
