@@ -14,6 +14,7 @@
 
 use pyo3::prelude::*;
 
+pub mod batch;
 pub mod bench;
 pub mod cli;
 pub mod common;

@@ -6,52 +6,19 @@
 //! episode with reward 0 and both flags false. With a policy (`policy=`), the batch is
 //! stepped by that policy inside Rust (each environment with its own instance of it).
 
+use crate::batch::{action_values, bytes_of, check_size, motor_units, Batch, Out};
 use crate::common::{arg_error, encoder_bound, new_env, sim_config, ObsKind};
 use crate::faults::FaultChoice;
 use crate::policy::PyPolicy;
-use crate::runner::{EpisodeSeeds, EpisodeState, Runner, Settings, StepMode, FT_OBS};
+use crate::runner::{EpisodeSeeds, EpisodeState, Runner, Settings, StepMode};
 use ftnav_learn::policy::Policy;
 use ftnav_sim::env::Step;
-use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict, PyTuple};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
-
-/// Values of one environment's step, gathered into the batch arrays afterwards.
-#[derive(Clone, Copy, Debug)]
-struct Out {
-    obs: [f64; FT_OBS],
-    reward: f64,
-    terminated: bool,
-    truncated: bool,
-    pose: [f64; 3],
-    distance: f64,
-    coverage_cells: u32,
-    working: [bool; 3],
-    step: u32,
-    episode_seed: u64,
-    scenario: u32,
-}
-
-impl Default for Out {
-    fn default() -> Self {
-        Out {
-            obs: [0.0; FT_OBS],
-            reward: 0.0,
-            terminated: false,
-            truncated: false,
-            pose: [0.0; 3],
-            distance: 0.0,
-            coverage_cells: 0,
-            working: [false; 3],
-            step: 0,
-            episode_seed: 0,
-            scenario: 0,
-        }
-    }
-}
 
 /// One environment of the batch.
 struct Slot {
@@ -125,99 +92,6 @@ pub struct VecSim {
     policy: Option<String>,
     closed: bool,
     out: Batch,
-}
-
-/// The batch outputs of the last reset or step, one contiguous array per output.
-#[derive(Default)]
-struct Batch {
-    obs: Vec<f64>,
-    reward: Vec<f64>,
-    terminated: Vec<u8>,
-    truncated: Vec<u8>,
-    pose: Vec<f64>,
-    distance: Vec<f64>,
-    coverage_cells: Vec<f64>,
-    step: Vec<f64>,
-    working: Vec<u8>,
-    episode_seed: Vec<u64>,
-    scenario: Vec<u32>,
-}
-
-impl Batch {
-    /// Gathers every slot's output in one pass over the slots.
-    fn gather(&mut self, slots: &[Slot], dim: usize) {
-        let b = self;
-        for v in [&mut b.obs, &mut b.reward, &mut b.pose, &mut b.distance] {
-            v.clear();
-        }
-        b.coverage_cells.clear();
-        b.step.clear();
-        b.terminated.clear();
-        b.truncated.clear();
-        b.working.clear();
-        b.episode_seed.clear();
-        b.scenario.clear();
-        for slot in slots {
-            let o = &slot.out;
-            b.obs.extend_from_slice(&o.obs[..dim]);
-            b.reward.push(o.reward);
-            b.terminated.push(u8::from(o.terminated));
-            b.truncated.push(u8::from(o.truncated));
-            b.pose.extend_from_slice(&o.pose);
-            b.distance.push(o.distance);
-            b.coverage_cells.push(f64::from(o.coverage_cells));
-            b.step.push(f64::from(o.step));
-            b.working.extend(o.working.map(u8::from));
-            b.episode_seed.push(o.episode_seed);
-            b.scenario.push(o.scenario);
-        }
-    }
-}
-
-/// A bytearray holding `values` in native byte order (numpy wraps it without copying).
-fn bytes_of<'py, T: Copy, const N: usize>(
-    py: Python<'py>,
-    values: &[T],
-    to_bytes: impl Fn(T) -> [u8; N],
-) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * N, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(N).zip(values) {
-            chunk.copy_from_slice(&to_bytes(*v));
-        }
-        Ok(())
-    })
-}
-
-/// Bytes one environment of the batch needs at most: its slot, and its own world, grids
-/// and buffers (a fresh maze per episode), generously.
-const ENV_BYTES: usize = 256 * 1024;
-
-/// Refuses a batch that cannot be allocated (MemoryError naming `num_envs`) instead of
-/// letting the allocation abort the interpreter.
-fn check_size(num_envs: usize) -> PyResult<Vec<Slot>> {
-    let too_big = || {
-        PyMemoryError::new_err(format!(
-            "num_envs: {num_envs} environments need about {} MB, more than this machine has free",
-            num_envs.saturating_mul(ENV_BYTES) / 1_000_000
-        ))
-    };
-    let need = num_envs.checked_mul(ENV_BYTES).ok_or_else(too_big)?;
-    if let Some(free) = available_memory() {
-        if need > free {
-            return Err(too_big());
-        }
-    }
-    let mut slots = Vec::new();
-    slots.try_reserve_exact(num_envs).map_err(|_| too_big())?;
-    Ok(slots)
-}
-
-/// The memory available to new allocations (Linux `MemAvailable`), if known.
-fn available_memory() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-    kb.checked_mul(1024)
 }
 
 /// Everything a `VecSim` is rebuilt from (its pickled state, as JSON).
@@ -604,46 +478,6 @@ fn thread_pool(num_threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>
     }
 }
 
-/// The actions of a batch from their bytes (N × A float64), checked; errors name `arg`.
-fn action_values(bytes: &[u8], n: usize, a: usize, arg: &str) -> PyResult<Vec<f64>> {
-    if bytes.len() != n * a * 8 {
-        return Err(arg_error(
-            arg,
-            format!(
-                "expected {n} × {a} float64 values ({} bytes), got {} bytes",
-                n * a * 8,
-                bytes.len()
-            ),
-        ));
-    }
-    let values: Vec<f64> = bytes
-        .chunks_exact(8)
-        .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
-        .collect();
-    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-        return Err(arg_error(
-            arg,
-            format!(
-                "wheel speeds must be finite numbers in [-1, 1]; env {} has {}",
-                k / a,
-                values[k]
-            ),
-        ));
-    }
-    Ok(values)
-}
-
-/// Wheel speeds in [−1, 1] (three perception moves) as motor units.
-fn motor_units(values: &[f64]) -> [i32; 6] {
-    let mut out = [0; 6];
-    for (k, pair) in values.chunks_exact(2).enumerate() {
-        let c = crate::common::command([pair[0], pair[1]]);
-        out[2 * k] = c.left;
-        out[2 * k + 1] = c.right;
-    }
-    out
-}
-
 fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<Arc<FaultChoice>>> {
     match faults.len() {
         1 => {
@@ -682,7 +516,8 @@ impl VecSim {
                 "environment {i} could not reset: {e}"
             )));
         }
-        self.out.gather(&self.slots, self.settings.obs_size());
+        self.out
+            .gather(self.slots.iter().map(|s| &s.out), self.settings.obs_size());
         let b = &self.out;
         let d = PyDict::new(py);
         let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
