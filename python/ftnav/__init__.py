@@ -20,7 +20,16 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import gymnasium
 
-from . import _ftnav
+try:
+    from . import _ftnav
+except ImportError as _e:  # pragma: no cover - only without the compiled module
+    raise ImportError(
+        f"ftnav: the compiled module ftnav._ftnav is missing next to {os.path.dirname(__file__)}; "
+        "this is probably the source folder python/ftnav/ shadowing the installed package "
+        "(Python puts the working folder first on sys.path). Install with `pip install ./python` "
+        "and run from another folder; Ray workers started from inside python/ need a "
+        "runtime_env whose working_dir is another folder (see examples/ray_sweep.py)"
+    ) from _e
 from ._config import config_args, fault_list, float_array, seed_arg, world_arg
 from ._ftnav import MASK_NAMES, Policy, derive_seed
 from .envs import REGISTERED_MAX_EPISODE_STEPS, MazeEnv
