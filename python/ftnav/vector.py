@@ -17,7 +17,7 @@ _RESET_OPTIONS = ("fault", "faults", "maze_seed", "perception")
 
 
 def _autoreset_arg(mode: Any) -> AutoresetMode:
-    """The autoreset mode: only Gymnasium's next-step mode is supported."""
+    """The autoreset mode: Gymnasium's next-step (default) or same-step mode."""
     if mode is None:
         return AutoresetMode.NEXT_STEP
     m: Optional[AutoresetMode] = None
@@ -26,10 +26,11 @@ def _autoreset_arg(mode: Any) -> AutoresetMode:
     elif isinstance(mode, str):
         key = mode.replace("_", "").lower()
         m = next((a for a in AutoresetMode if key in (a.value.lower(), a.name.replace("_", "").lower())), None)
-    if m is not AutoresetMode.NEXT_STEP:
+    if m not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
         raise ValueError(
-            f"autoreset_mode: {mode!r} is not supported; the vector env resets in AutoresetMode.NEXT_STEP "
-            "(\"next_step\") only (use gymnasium.vector.SyncVectorEnv over ftnav.MazeEnv for SAME_STEP or DISABLED)"
+            f"autoreset_mode: {mode!r} is not supported; valid: AutoresetMode.NEXT_STEP (\"next_step\", "
+            "the default) or AutoresetMode.SAME_STEP (\"same_step\") (use gymnasium.vector.SyncVectorEnv "
+            "over ftnav.MazeEnv for DISABLED)"
         )
     return m
 
@@ -42,10 +43,13 @@ class MazeVectorEnv(VectorEnv):
     Rust, which steps the environments on ``num_threads`` worker threads (None: one per
     core) with the GIL released, and returns numpy arrays.
 
-    Autoreset is Gymnasium's next-step mode (``metadata["autoreset_mode"]``; the only one
-    accepted by ``autoreset_mode``): after an episode ends, the next ``step`` resets that
-    environment, ignores its action and returns the new episode's first observation with
-    reward 0 and both flags false.
+    Autoreset (``metadata["autoreset_mode"]``) is Gymnasium's next-step mode by default:
+    after an episode ends, the next ``step`` resets that environment, ignores its action
+    and returns the new episode's first observation with reward 0 and both flags false.
+    ``autoreset_mode=AutoresetMode.SAME_STEP`` resets in the step that ends the episode:
+    that step returns the new episode's first observation with the ending step's reward
+    and flags, and ``info["final_obs"]`` (N × D, rows valid where ``info["_final_obs"]``)
+    and ``info["final_info"]`` hold the ended episodes' last observation and info.
 
     ``fault`` is one fault spec for all environments or a list with one per environment;
     ``faults`` draws a scenario per episode in every environment (``"all"``, names,
@@ -90,7 +94,9 @@ class MazeVectorEnv(VectorEnv):
             raise ValueError("render_mode: the vector env does not render; use gymnasium.make for pictures")
         num_envs = positive_int(num_envs, "num_envs") or 1
         num_threads = positive_int(num_threads, "num_threads", allow_none=True)
-        _autoreset_arg(autoreset_mode)
+        mode = _autoreset_arg(autoreset_mode)
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        same_step = mode == AutoresetMode.SAME_STEP
         if policy is not None and not isinstance(policy, _ftnav.Policy):
             from . import load_policy
 
@@ -108,6 +114,7 @@ class MazeVectorEnv(VectorEnv):
             sample=faults_arg(faults),
             policy=policy,
             step=step,
+            same_step=same_step,
         )
         if policy is not None and max_episode_steps == REGISTERED_MAX_EPISODE_STEPS:
             # make_vec passes the registered limit; a policy runs its own episode length
@@ -130,6 +137,7 @@ class MazeVectorEnv(VectorEnv):
                     policy=policy,
                     step=step,
                     max_steps=limit,
+                    same_step=same_step,
                 )
         self._sim = sim
         self.num_envs = num_envs
@@ -243,6 +251,27 @@ class MazeVectorEnv(VectorEnv):
             "fault": self._fault_names[self._fault_offsets + scenario],
             "_fault": mask,
         }
+        if "final" in out:
+            f = out["final"]
+            ended = np.frombuffer(f["ended"], dtype=np.bool_)
+            fscenario = np.frombuffer(f["scenario"], dtype=np.uint32)
+            info["final_obs"] = np.frombuffer(f["obs"], dtype=np.float64).reshape(n, self._dim)
+            info["_final_obs"] = ended
+            info["final_info"] = {
+                "pose": np.frombuffer(f["pose"], dtype=np.float64).reshape(n, 3),
+                "_pose": ended,
+                "distance": np.frombuffer(f["distance"], dtype=np.float64),
+                "_distance": ended,
+                "coverage_cells": np.frombuffer(f["coverage_cells"], dtype=np.float64),
+                "_coverage_cells": ended,
+                "step": np.frombuffer(f["step"], dtype=np.float64),
+                "_step": ended,
+                "working": np.frombuffer(f["working"], dtype=np.bool_).reshape(n, 3),
+                "_working": ended,
+                "fault": self._fault_names[self._fault_offsets + fscenario],
+                "_fault": ended,
+            }
+            info["_final_info"] = ended
         return obs, reward, terminated, truncated, info
 
     @property

@@ -27,6 +27,8 @@ struct Slot {
     policy: Option<Box<dyn Policy>>,
     needs_reset: bool,
     out: Out,
+    /// Same-step autoreset: the last step of the episode this step ended.
+    final_out: Option<Out>,
     error: Option<String>,
 }
 
@@ -62,7 +64,11 @@ impl Slot {
         }
     }
 
-    fn step(&mut self, s: &Settings, action: &[f64]) {
+    /// One step; with `same_step` an episode that ends is reset in the same step (its last
+    /// step kept in `final_out`, the action's perception values starting a fault-tolerant
+    /// step's new episode).
+    fn step(&mut self, s: &Settings, action: &[f64], same_step: bool) {
+        self.final_out = None;
         if self.needs_reset {
             // At an autoreset of the fault-tolerant step, the action's perception moves
             // (its values 3..8) are the new episode's first ones; its movement is ignored.
@@ -79,6 +85,18 @@ impl Slot {
         };
         self.needs_reset = step.done();
         self.record(s, &step);
+        if same_step && self.needs_reset {
+            let last = self.out;
+            let perception = match s.mode {
+                StepMode::FaultTolerant => motor_units(&action[2..8]),
+                StepMode::Wheels => [0; 6],
+            };
+            self.reset(s, perception);
+            self.out.reward = last.reward;
+            self.out.terminated = last.terminated;
+            self.out.truncated = last.truncated;
+            self.final_out = Some(last);
+        }
     }
 }
 
@@ -90,8 +108,12 @@ pub struct VecSim {
     pool: Option<rayon::ThreadPool>,
     /// The policy stepping the batch (its pickled state), if any.
     policy: Option<String>,
+    /// Same-step autoreset (else next-step).
+    same_step: bool,
     closed: bool,
     out: Batch,
+    /// The last steps of the episodes that the last step ended (same-step autoreset).
+    finals: Batch,
 }
 
 /// Everything a `VecSim` is rebuilt from (its pickled state, as JSON).
@@ -103,6 +125,8 @@ struct VecState {
     config: serde_json::Value,
     num_threads: Option<usize>,
     policy: Option<String>,
+    #[serde(default)]
+    same_step: bool,
     closed: bool,
     envs: Vec<SlotState>,
 }
@@ -122,7 +146,7 @@ impl VecSim {
     /// environment; `num_threads` workers step them (None: one per core; 1: no threads);
     /// `policy` steps the batch itself; `step` is `wheels` or `fault-tolerant`.
     #[new]
-    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None))]
+    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None, same_step = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -137,6 +161,7 @@ impl VecSim {
         policy: Option<PyRef<'_, PyPolicy>>,
         step: &str,
         max_steps: Option<u32>,
+        same_step: bool,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(arg_error("num_envs", "must be at least 1"));
@@ -183,6 +208,7 @@ impl VecSim {
                 policy: boxed.as_ref().map(|p| p.clone_box()),
                 needs_reset: true,
                 out: Out::default(),
+                final_out: None,
                 error: None,
             });
         }
@@ -197,8 +223,10 @@ impl VecSim {
             },
             pool,
             policy: policy_state,
+            same_step,
             closed: false,
             out: Batch::default(),
+            finals: Batch::default(),
         })
     }
 
@@ -337,7 +365,9 @@ impl VecSim {
     /// acts). Returns a dict of bytearrays: `obs` (N × D float64), `reward` (float64),
     /// `terminated`, `truncated` (uint8), `pose` (N × 3 float64), `distance` (float64),
     /// `coverage_cells`, `step` (float64), `working` (N × 3 uint8), `episode_seed`
-    /// (uint64), `scenario` (uint32, the index into the env's [`VecSim::fault_names`]).
+    /// (uint64), `scenario` (uint32, the index into the env's [`VecSim::fault_names`]);
+    /// with same-step autoreset also `final`: the same arrays of the last steps of the
+    /// episodes this step ended, and `ended` (uint8) marking them.
     #[pyo3(signature = (actions))]
     fn step<'py>(
         &mut self,
@@ -367,10 +397,11 @@ impl VecSim {
             (Some(bytes), false) => action_values(bytes, n, a, "actions")?,
         };
         let settings = &self.settings;
+        let same_step = self.same_step;
         let slots = &mut self.slots;
         let pool = &self.pool;
         py.detach(|| {
-            let work = |(slot, act): (&mut Slot, &[f64])| slot.step(settings, act);
+            let work = |(slot, act): (&mut Slot, &[f64])| slot.step(settings, act, same_step);
             match pool {
                 None => slots.iter_mut().zip(values.chunks_exact(a)).for_each(work),
                 Some(p) => p.install(|| {
@@ -399,6 +430,7 @@ impl VecSim {
             config: serde_json::to_value(proto.config()).map_err(runtime)?,
             num_threads: self.pool.as_ref().map(|p| p.current_num_threads()),
             policy: self.policy.clone(),
+            same_step: self.same_step,
             closed: self.closed,
             envs: self
                 .slots
@@ -437,6 +469,7 @@ impl VecSim {
             policy.as_ref().map(|p| p.borrow()),
             &st.step,
             None,
+            st.same_step,
         )?;
         v.closed = st.closed;
         let settings = v.settings.clone();
@@ -459,6 +492,27 @@ impl VecSim {
         }
         Ok(v)
     }
+}
+
+/// The batch's arrays as a dict of bytearrays (see [`VecSim::step`]).
+fn arrays<'py>(py: Python<'py>, b: &Batch) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
+    d.set_item("obs", f64s(&b.obs)?)?;
+    d.set_item("reward", f64s(&b.reward)?)?;
+    d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
+    d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
+    d.set_item("pose", f64s(&b.pose)?)?;
+    d.set_item("distance", f64s(&b.distance)?)?;
+    d.set_item("coverage_cells", f64s(&b.coverage_cells)?)?;
+    d.set_item("step", f64s(&b.step)?)?;
+    d.set_item("working", PyByteArray::new(py, &b.working))?;
+    d.set_item(
+        "episode_seed",
+        bytes_of(py, &b.episode_seed, u64::to_ne_bytes)?,
+    )?;
+    d.set_item("scenario", bytes_of(py, &b.scenario, u32::to_ne_bytes)?)?;
+    Ok(d)
 }
 
 fn runtime(e: impl std::fmt::Display) -> PyErr {
@@ -516,25 +570,26 @@ impl VecSim {
                 "environment {i} could not reset: {e}"
             )));
         }
-        self.out
-            .gather(self.slots.iter().map(|s| &s.out), self.settings.obs_size());
-        let b = &self.out;
-        let d = PyDict::new(py);
-        let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
-        d.set_item("obs", f64s(&b.obs)?)?;
-        d.set_item("reward", f64s(&b.reward)?)?;
-        d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
-        d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
-        d.set_item("pose", f64s(&b.pose)?)?;
-        d.set_item("distance", f64s(&b.distance)?)?;
-        d.set_item("coverage_cells", f64s(&b.coverage_cells)?)?;
-        d.set_item("step", f64s(&b.step)?)?;
-        d.set_item("working", PyByteArray::new(py, &b.working))?;
-        d.set_item(
-            "episode_seed",
-            bytes_of(py, &b.episode_seed, u64::to_ne_bytes)?,
-        )?;
-        d.set_item("scenario", bytes_of(py, &b.scenario, u32::to_ne_bytes)?)?;
+        let dim = self.settings.obs_size();
+        self.out.gather(self.slots.iter().map(|s| &s.out), dim);
+        let d = arrays(py, &self.out)?;
+        if self.same_step {
+            let none = Out::default();
+            self.finals.gather(
+                self.slots
+                    .iter()
+                    .map(|s| s.final_out.as_ref().unwrap_or(&none)),
+                dim,
+            );
+            let f = arrays(py, &self.finals)?;
+            let ended: Vec<u8> = self
+                .slots
+                .iter()
+                .map(|s| u8::from(s.final_out.is_some()))
+                .collect();
+            f.set_item("ended", PyByteArray::new(py, &ended))?;
+            d.set_item("final", f)?;
+        }
         Ok(d)
     }
 }

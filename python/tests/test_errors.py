@@ -122,8 +122,11 @@ def test_autoreset_modes():
     for ok in (AutoresetMode.NEXT_STEP, "NextStep", "next_step"):
         envs = gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, autoreset_mode=ok)
         assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    for bad in (AutoresetMode.SAME_STEP, AutoresetMode.DISABLED, "sometimes"):
-        with pytest.raises(ValueError, match="^autoreset_mode: .*NEXT_STEP"):
+    for ok in (AutoresetMode.SAME_STEP, "same_step"):
+        envs = gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, autoreset_mode=ok)
+        assert envs.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    for bad in (AutoresetMode.DISABLED, "sometimes"):
+        with pytest.raises(ValueError, match="^autoreset_mode: .*NEXT_STEP.*SAME_STEP"):
             gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, autoreset_mode=bad)
 
 

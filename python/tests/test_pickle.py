@@ -87,8 +87,9 @@ def vector_trace(envs, rng, steps, policy=False):
         dict(observation="fault-aware", step="fault-tolerant"),
         dict(policy="simple"),
         dict(policy="fault-tolerant", observation="fault-aware"),
+        dict(autoreset_mode="same_step"),
     ],
-    ids=["fixed faults", "sampled, 2 threads", "fault-tolerant step", "simple policy", "fault-tolerant policy"],
+    ids=["fixed faults", "sampled, 2 threads", "fault-tolerant step", "simple policy", "fault-tolerant policy", "same-step autoreset"],
 )
 def test_vector_env_round_trip_continues_bit_identically(kwargs, how):
     envs = ftnav.MazeVectorEnv(num_envs=4, **kwargs)

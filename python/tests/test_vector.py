@@ -86,3 +86,33 @@ def test_unseeded_reset_is_random_and_seed_lists_work():
     assert not np.array_equal(a, b)
     c, _ = envs.reset(seed=[5, 5])
     assert np.array_equal(c[0], c[1])
+
+
+@pytest.mark.parametrize("num_threads", [1, 2])
+def test_same_step_autoreset_equals_single_envs(num_threads):
+    """Same-step mode: the step that ends an episode returns the next episode's first
+    observation, the ending step's reward and flags, and the last observation in
+    info["final_obs"], as SyncVectorEnv in AutoresetMode.SAME_STEP over single envs."""
+    from gymnasium.vector import SyncVectorEnv
+
+    n, seed = 5, 40
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, size=(80, n, 2))
+    ours = ftnav.MazeVectorEnv(num_envs=n, fault="front", num_threads=num_threads, autoreset_mode=AutoresetMode.SAME_STEP)
+    ref = SyncVectorEnv([lambda: ftnav.MazeEnv(fault="front") for _ in range(n)], autoreset_mode=AutoresetMode.SAME_STEP)
+    a, _ = ours.reset(seed=seed)
+    b, _ = ref.reset(seed=seed)
+    assert np.array_equal(a, b)
+    ends = 0
+    for act in actions:
+        o1, r1, te1, tr1, i1 = ours.step(act)
+        o2, r2, te2, tr2, i2 = ref.step(act)
+        assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
+        assert np.array_equal(te1, te2) and np.array_equal(tr1, tr2)
+        done = te1 | tr1
+        assert np.array_equal(i1.get("_final_obs", np.zeros(n, bool)), done)
+        for k in np.flatnonzero(done):
+            assert np.array_equal(i1["final_obs"][k], i2["final_obs"][k])
+            assert np.array_equal(i1["final_info"]["pose"][k], i2["final_info"]["pose"][k])
+        ends += int(done.sum())
+    assert ends > n
