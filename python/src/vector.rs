@@ -3,84 +3,100 @@
 //!
 //! Autoreset follows Gymnasium's next-step mode: the step after an episode ended resets
 //! that environment (its action is ignored) and returns the first observation of the new
-//! episode with reward 0 and both flags false.
+//! episode with reward 0 and both flags false. With a policy (`policy=`), the batch is
+//! stepped by that policy inside Rust (each environment with its own instance of it).
 
-use crate::common::{
-    arg_error, command, encoder_bound, fault_spec, new_env, sim_config, EpisodeSeeds, ObsKind,
-};
-use ftnav_sim::env::{Env, ResetOptions, Step};
-use ftnav_sim::faults::FaultSpec;
+use crate::batch::{action_values, bytes_of, check_size, motor_units, Batch, Out};
+use crate::common::{arg_error, encoder_bound, new_env, sim_config, ObsKind};
+use crate::faults::FaultChoice;
+use crate::policy::PyPolicy;
+use crate::runner::{EpisodeSeeds, EpisodeState, Runner, Settings, StepMode};
+use ftnav_learn::policy::Policy;
+use ftnav_sim::env::Step;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyDict};
+use pyo3::types::{PyByteArray, PyDict, PyTuple};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
-/// Values of one environment's step, gathered into the batch arrays afterwards.
-#[derive(Clone, Copy, Debug, Default)]
-struct Out {
-    obs: [f64; 13],
-    reward: f64,
-    terminated: bool,
-    truncated: bool,
-    pose: [f64; 3],
-    distance: f64,
-    coverage_cells: u32,
-    working: [bool; 3],
-    step: u32,
-    episode_seed: u64,
-}
-
+/// One environment of the batch.
 struct Slot {
-    env: Env,
-    seeds: EpisodeSeeds,
-    fault: FaultSpec,
+    runner: Runner,
+    faults: Arc<FaultChoice>,
+    policy: Option<Box<dyn Policy>>,
     needs_reset: bool,
-    episode_seed: u64,
     out: Out,
+    /// Same-step autoreset: the last step of the episode this step ended.
+    final_out: Option<Out>,
     error: Option<String>,
 }
 
 impl Slot {
-    fn record(&mut self, kind: ObsKind, bound: f64, s: &Step) {
+    fn record(&mut self, s: &Settings, step: &Step) {
         let o = &mut self.out;
-        kind.write(&s.observation, bound, &mut o.obs[..kind.size()]);
-        o.reward = s.reward;
-        o.terminated = s.terminated;
-        o.truncated = s.truncated;
-        o.pose = [s.info.pose.x, s.info.pose.y, s.info.pose.theta];
-        o.distance = s.info.distance;
-        o.coverage_cells = s.info.coverage_cells;
-        o.working = s.observation.working;
-        o.step = s.info.step;
-        o.episode_seed = self.episode_seed;
+        self.runner.write_obs(s, &mut o.obs[..s.obs_size()]);
+        o.reward = step.reward;
+        o.terminated = step.terminated;
+        o.truncated = step.truncated;
+        o.pose = [step.info.pose.x, step.info.pose.y, step.info.pose.theta];
+        o.distance = step.info.distance;
+        o.coverage_cells = step.info.coverage_cells;
+        o.working = step.observation.working;
+        o.step = step.info.step;
+        o.episode_seed = self.runner.episode_seed();
+        o.scenario = self.runner.scenario() as u32;
     }
 
-    fn reset(&mut self, kind: ObsKind, bound: f64, maze_seed: Option<u64>) {
-        self.episode_seed = self.seeds.next_seed();
-        let opts = ResetOptions {
-            seed: self.episode_seed,
-            maze_seed,
-            start: None,
-            faults: self.fault.clone(),
-        };
-        match self.env.reset_with(&opts) {
-            Ok(_) => {
+    /// Starts the next episode; `perception`: the first perception moves of a
+    /// fault-tolerant step (motor units).
+    fn reset(&mut self, s: &Settings, perception: [i32; 6]) {
+        match self.runner.reset(s, &self.faults, perception) {
+            Ok(()) => {
                 self.needs_reset = false;
-                let s = *self.env.last_step();
-                self.record(kind, bound, &s);
+                if let Some(p) = &mut self.policy {
+                    p.reset();
+                }
+                let step = *self.runner.last();
+                self.record(s, &step);
             }
             Err(e) => self.error = Some(e.to_string()),
         }
     }
 
-    fn step(&mut self, kind: ObsKind, bound: f64, maze_seed: Option<u64>, action: [f64; 2]) {
+    /// One step; with `same_step` an episode that ends is reset in the same step (its last
+    /// step kept in `final_out`, the action's perception values starting a fault-tolerant
+    /// step's new episode).
+    fn step(&mut self, s: &Settings, action: &[f64], same_step: bool) {
+        self.final_out = None;
         if self.needs_reset {
-            self.reset(kind, bound, maze_seed);
+            // At an autoreset of the fault-tolerant step, the action's perception moves
+            // (its values 3..8) are the new episode's first ones; its movement is ignored.
+            let perception = match s.mode {
+                StepMode::FaultTolerant => motor_units(&action[2..8]),
+                StepMode::Wheels => [0; 6],
+            };
+            self.reset(s, perception);
             return;
         }
-        let s = self.env.step(command(action));
-        self.needs_reset = s.done();
-        self.record(kind, bound, &s);
+        let step = match &mut self.policy {
+            Some(p) => *self.runner.policy_step(p.as_mut()),
+            None => *self.runner.step(s, action),
+        };
+        self.needs_reset = step.done();
+        self.record(s, &step);
+        if same_step && self.needs_reset {
+            let last = self.out;
+            let perception = match s.mode {
+                StepMode::FaultTolerant => motor_units(&action[2..8]),
+                StepMode::Wheels => [0; 6],
+            };
+            self.reset(s, perception);
+            self.out.reward = last.reward;
+            self.out.terminated = last.terminated;
+            self.out.truncated = last.truncated;
+            self.final_out = Some(last);
+        }
     }
 }
 
@@ -88,81 +104,49 @@ impl Slot {
 #[pyclass(module = "ftnav._ftnav")]
 pub struct VecSim {
     slots: Vec<Slot>,
-    kind: ObsKind,
-    encoder_bound: f64,
-    maze_seed: Option<u64>,
+    settings: Settings,
     pool: Option<rayon::ThreadPool>,
+    /// The policy stepping the batch (its pickled state), if any.
+    policy: Option<String>,
+    /// Same-step autoreset (else next-step).
+    same_step: bool,
+    closed: bool,
     out: Batch,
+    /// The last steps of the episodes that the last step ended (same-step autoreset).
+    finals: Batch,
 }
 
-/// The batch outputs of the last reset or step, one contiguous array per output.
-#[derive(Default)]
-struct Batch {
-    obs: Vec<f64>,
-    reward: Vec<f64>,
-    terminated: Vec<u8>,
-    truncated: Vec<u8>,
-    pose: Vec<f64>,
-    distance: Vec<f64>,
-    coverage_cells: Vec<f64>,
-    step: Vec<f64>,
-    working: Vec<u8>,
-    episode_seed: Vec<u64>,
+/// Everything a `VecSim` is rebuilt from (its pickled state, as JSON).
+#[derive(Serialize, Deserialize)]
+struct VecState {
+    observation: String,
+    step: String,
+    maze_seed: Option<u64>,
+    config: serde_json::Value,
+    num_threads: Option<usize>,
+    policy: Option<String>,
+    #[serde(default)]
+    same_step: bool,
+    closed: bool,
+    envs: Vec<SlotState>,
 }
 
-impl Batch {
-    /// Gathers every slot's output in one pass over the slots.
-    fn gather(&mut self, slots: &[Slot], dim: usize) {
-        let b = self;
-        for v in [&mut b.obs, &mut b.reward, &mut b.pose, &mut b.distance] {
-            v.clear();
-        }
-        b.coverage_cells.clear();
-        b.step.clear();
-        b.terminated.clear();
-        b.truncated.clear();
-        b.working.clear();
-        b.episode_seed.clear();
-        for slot in slots {
-            let o = &slot.out;
-            b.obs.extend_from_slice(&o.obs[..dim]);
-            b.reward.push(o.reward);
-            b.terminated.push(u8::from(o.terminated));
-            b.truncated.push(u8::from(o.truncated));
-            b.pose.extend_from_slice(&o.pose);
-            b.distance.push(o.distance);
-            b.coverage_cells.push(f64::from(o.coverage_cells));
-            b.step.push(f64::from(o.step));
-            b.working.extend(o.working.map(u8::from));
-            b.episode_seed.push(o.episode_seed);
-        }
-    }
-}
-
-fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * 8, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
-            chunk.copy_from_slice(&v.to_ne_bytes());
-        }
-        Ok(())
-    })
-}
-
-fn u64_bytes<'py>(py: Python<'py>, values: &[u64]) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * 8, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(8).zip(values) {
-            chunk.copy_from_slice(&v.to_ne_bytes());
-        }
-        Ok(())
-    })
+/// One environment's part of [`VecState`].
+#[derive(Serialize, Deserialize)]
+struct SlotState {
+    faults: (Vec<(String, f64)>, bool),
+    needs_reset: bool,
+    episode: EpisodeState,
 }
 
 #[pymethods]
 impl VecSim {
     /// `num_envs` environments. `faults` holds one fault spec for all or one per
-    /// environment; `num_threads` workers step them (None: one per core; 1: no threads).
+    /// environment, or `sample` (scenario, weight) pairs drawn per episode in every
+    /// environment; `num_threads` workers step them (None: one per core; 1: no threads);
+    /// `policy` steps the batch itself; `step` is `wheels` or `fault-tolerant`.
     #[new]
-    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None))]
+    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None, same_step = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -173,44 +157,76 @@ impl VecSim {
         config_json: Option<&str>,
         world: Option<&str>,
         num_threads: Option<usize>,
+        sample: Option<Vec<(String, f64)>>,
+        policy: Option<PyRef<'_, PyPolicy>>,
+        step: &str,
+        max_steps: Option<u32>,
+        same_step: bool,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(arg_error("num_envs", "must be at least 1"));
         }
         let kind = ObsKind::parse(observation)?;
-        let specs = fault_list(&faults, num_envs)?;
-        let cfg = sim_config(config_path, config_json, world)?;
-        let encoder_bound = encoder_bound(&cfg);
-        let proto = new_env(cfg)?;
-        let slots = specs
-            .into_iter()
-            .map(|fault| Slot {
-                env: proto.clone(),
-                seeds: EpisodeSeeds::new(0),
-                fault,
-                needs_reset: true,
-                episode_seed: 0,
-                out: Out::default(),
-                error: None,
-            })
-            .collect();
-        let pool = match num_threads {
-            Some(0) => return Err(arg_error("num_threads", "must be at least 1")),
-            Some(1) => None,
-            n => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n.unwrap_or(0))
-                    .build()
-                    .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
-            ),
+        let mode = StepMode::parse(step)?;
+        if mode == StepMode::FaultTolerant && kind != ObsKind::FaultAware {
+            return Err(arg_error(
+                "step",
+                "the fault-tolerant step observes fault-aware readings: use observation=\"fault-aware\"",
+            ));
+        }
+        let mut slots = check_size(num_envs)?;
+        let choices = match sample {
+            Some(items) => {
+                // One choice shared by every environment.
+                let shared = Arc::new(FaultChoice::sampled(&items)?);
+                vec![shared; num_envs]
+            }
+            None => fault_list(&faults, num_envs)?,
         };
+        if policy.is_some() && mode == StepMode::FaultTolerant {
+            return Err(arg_error(
+                "step",
+                "a vector env stepped by its policy runs the policy's own step: use step=\"wheels\"",
+            ));
+        }
+        let mut cfg = sim_config(config_path, config_json, world)?;
+        crate::common::limit_steps(&mut cfg, max_steps)?;
+        let encoder_bound = encoder_bound(&cfg);
+        if let (Some(p), None) = (&policy, max_steps) {
+            // A policy runs its own episode length, as the evaluation protocol does.
+            cfg.episode.max_steps = p.boxed().steps_per_episode();
+        }
+        let proto = new_env(cfg)?;
+        let (policy_state, boxed) = match &policy {
+            Some(p) => (Some(p.state_json()?), Some(p.boxed())),
+            None => (None, None),
+        };
+        for faults in choices {
+            slots.push(Slot {
+                runner: Runner::new(proto.clone()),
+                faults,
+                policy: boxed.as_ref().map(|p| p.clone_box()),
+                needs_reset: true,
+                out: Out::default(),
+                final_out: None,
+                error: None,
+            });
+        }
+        let pool = thread_pool(num_threads)?;
         Ok(VecSim {
             slots,
-            kind,
-            encoder_bound,
-            maze_seed,
+            settings: Settings {
+                kind,
+                mode,
+                encoder_bound,
+                maze_seed,
+            },
             pool,
+            policy: policy_state,
+            same_step,
+            closed: false,
             out: Batch::default(),
+            finals: Batch::default(),
         })
     }
 
@@ -223,13 +239,31 @@ impl VecSim {
     /// Values per observation.
     #[getter]
     fn observation_size(&self) -> usize {
-        self.kind.size()
+        self.settings.obs_size()
+    }
+
+    /// Values per action.
+    #[getter]
+    fn action_size(&self) -> usize {
+        self.settings.mode.action_size()
     }
 
     /// The bound of the observation's encoder values (2 with the default motor).
     #[getter]
     fn encoder_bound(&self) -> f64 {
-        self.encoder_bound
+        self.settings.encoder_bound
+    }
+
+    /// Policy steps per episode.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.slots[0].runner.env.config().episode.max_steps
+    }
+
+    /// Whether a policy steps the batch.
+    #[getter]
+    fn has_policy(&self) -> bool {
+        self.policy.is_some()
     }
 
     /// Worker threads stepping the batch.
@@ -240,11 +274,25 @@ impl VecSim {
             .map_or(1, rayon::ThreadPool::current_num_threads)
     }
 
+    /// The fault scenarios of each environment (one name when its fault is fixed).
+    fn fault_names(&self) -> Vec<Vec<String>> {
+        self.slots.iter().map(|s| s.faults.names()).collect()
+    }
+
     /// Sets the faults of the following episodes (one spec for all, or one per env).
     fn set_faults(&mut self, faults: Vec<String>) -> PyResult<()> {
-        let specs = fault_list(&faults, self.slots.len())?;
-        for (slot, spec) in self.slots.iter_mut().zip(specs) {
-            slot.fault = spec;
+        let choices = fault_list(&faults, self.slots.len())?;
+        for (slot, c) in self.slots.iter_mut().zip(choices) {
+            slot.faults = c;
+        }
+        Ok(())
+    }
+
+    /// Sets every environment's following episodes to a draw from (scenario, weight) pairs.
+    fn set_sample(&mut self, sample: Vec<(String, f64)>) -> PyResult<()> {
+        let c = Arc::new(FaultChoice::sampled(&sample)?);
+        for slot in &mut self.slots {
+            slot.faults = c.clone();
         }
         Ok(())
     }
@@ -252,16 +300,32 @@ impl VecSim {
     /// Sets the maze of the following episodes (None: a fresh maze per episode).
     #[pyo3(signature = (maze_seed))]
     fn set_maze_seed(&mut self, maze_seed: Option<u64>) {
-        self.maze_seed = maze_seed;
+        self.settings.maze_seed = maze_seed;
+    }
+
+    /// Ends the batch: later calls of `reset` and `step` raise an error.
+    fn close(&mut self) {
+        self.closed = true;
     }
 
     /// Resets every environment; `seeds` gives each one's new seed base (None: continue its
     /// seed sequence). Returns the batch arrays as in [`VecSim::step`].
+    #[pyo3(signature = (seeds, perception = None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         seeds: Vec<Option<u64>>,
+        perception: Option<&[u8]>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        self.check_open("reset")?;
+        let n = self.slots.len();
+        let perception: Vec<[i32; 6]> = match perception {
+            Some(bytes) => action_values(bytes, n, 6, "perception")?
+                .chunks_exact(6)
+                .map(motor_units)
+                .collect(),
+            None => vec![[0; 6]; n],
+        };
         if seeds.len() != self.slots.len() {
             return Err(arg_error(
                 "seed",
@@ -274,59 +338,76 @@ impl VecSim {
         }
         for (slot, seed) in self.slots.iter_mut().zip(&seeds) {
             if let Some(s) = seed {
-                slot.seeds = EpisodeSeeds::new(*s);
+                slot.runner.state.seeds = EpisodeSeeds::new(*s);
             }
         }
-        let (kind, bound, maze_seed) = (self.kind, self.encoder_bound, self.maze_seed);
+        let settings = &self.settings;
         let slots = &mut self.slots;
         let pool = &self.pool;
-        py.detach(|| run_all(pool, slots, |slot| slot.reset(kind, bound, maze_seed)));
+        py.detach(|| match pool {
+            None => slots
+                .iter_mut()
+                .zip(&perception)
+                .for_each(|(slot, p)| slot.reset(settings, *p)),
+            Some(pool) => pool.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(perception.par_iter())
+                    .with_min_len(16)
+                    .for_each(|(slot, p)| slot.reset(settings, *p))
+            }),
+        });
         self.batch(py)
     }
 
-    /// Steps every environment with `actions`: N × 2 float64 wheel speeds in [−1, 1]
-    /// (row-major bytes, left then right). Returns a dict of bytearrays: `obs` (N × D
-    /// float64), `reward` (float64), `terminated`, `truncated` (uint8), `pose` (N × 3
-    /// float64), `distance` (float64), `coverage_cells`, `step` (float64), `working`
-    /// (N × 3 uint8), `episode_seed` (uint64).
-    fn step<'py>(&mut self, py: Python<'py>, actions: &[u8]) -> PyResult<Bound<'py, PyDict>> {
+    /// Steps every environment with `actions`: N × A float64 wheel speeds in [−1, 1]
+    /// (row-major bytes; A = [`VecSim::action_size`]), or, with a policy, `None` (the policy
+    /// acts). Returns a dict of bytearrays: `obs` (N × D float64), `reward` (float64),
+    /// `terminated`, `truncated` (uint8), `pose` (N × 3 float64), `distance` (float64),
+    /// `coverage_cells`, `step` (float64), `working` (N × 3 uint8), `episode_seed`
+    /// (uint64), `scenario` (uint32, the index into the env's [`VecSim::fault_names`]);
+    /// with same-step autoreset also `final`: the same arrays of the last steps of the
+    /// episodes this step ended, and `ended` (uint8) marking them.
+    #[pyo3(signature = (actions))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: Option<&[u8]>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        self.check_open("step")?;
+        if self.slots.iter().any(|s| !s.runner.started()) {
+            return Err(PyRuntimeError::new_err(
+                "step: the environments have not been reset; call reset() before step()",
+            ));
+        }
         let n = self.slots.len();
-        if actions.len() != n * 16 {
-            return Err(arg_error(
+        let a = self.settings.mode.action_size();
+        let values = match (actions, self.policy.is_some()) {
+            (None, true) => vec![0.0; n * a],
+            (Some(_), true) => {
+                return Err(arg_error(
+                    "actions",
+                    "this vector env is stepped by its policy: give None",
+                ))
+            }
+            (None, false) => return Err(arg_error(
                 "actions",
-                format!(
-                    "expected {n} × 2 float64 values ({} bytes), got {} bytes",
-                    n * 16,
-                    actions.len()
-                ),
-            ));
-        }
-        let values: Vec<f64> = actions
-            .chunks_exact(8)
-            .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            return Err(arg_error(
-                "actions",
-                format!(
-                    "wheel speeds must be finite numbers in [-1, 1]; env {} has {}",
-                    k / 2,
-                    values[k]
-                ),
-            ));
-        }
-        let (kind, bound, maze_seed) = (self.kind, self.encoder_bound, self.maze_seed);
+                "expected the batch's actions (only a vector env with a policy steps without them)",
+            )),
+            (Some(bytes), false) => action_values(bytes, n, a, "actions")?,
+        };
+        let settings = &self.settings;
+        let same_step = self.same_step;
         let slots = &mut self.slots;
         let pool = &self.pool;
         py.detach(|| {
-            let work =
-                |(slot, a): (&mut Slot, &[f64])| slot.step(kind, bound, maze_seed, [a[0], a[1]]);
+            let work = |(slot, act): (&mut Slot, &[f64])| slot.step(settings, act, same_step);
             match pool {
-                None => slots.iter_mut().zip(values.chunks_exact(2)).for_each(work),
+                None => slots.iter_mut().zip(values.chunks_exact(a)).for_each(work),
                 Some(p) => p.install(|| {
                     slots
                         .par_iter_mut()
-                        .zip(values.par_chunks_exact(2))
+                        .zip(values.par_chunks_exact(a))
                         .with_min_len(16)
                         .for_each(work)
                 }),
@@ -334,23 +415,133 @@ impl VecSim {
         });
         self.batch(py)
     }
-}
 
-fn run_all(
-    pool: &Option<rayon::ThreadPool>,
-    slots: &mut [Slot],
-    f: impl Fn(&mut Slot) + Sync + Send,
-) {
-    match pool {
-        None => slots.iter_mut().for_each(f),
-        Some(p) => p.install(|| slots.par_iter_mut().with_min_len(16).for_each(f)),
+    /// The pickled state: the settings, the policy, and each environment's seed sequence
+    /// and the moves of its current episode (restored by replaying them).
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let proto = &self.slots[0].runner.env;
+        let state = VecState {
+            observation: self.settings.kind.name().into(),
+            step: self.settings.mode.name().into(),
+            maze_seed: self.settings.maze_seed,
+            config: serde_json::to_value(proto.config()).map_err(runtime)?,
+            num_threads: self.pool.as_ref().map(|p| p.current_num_threads()),
+            policy: self.policy.clone(),
+            same_step: self.same_step,
+            closed: self.closed,
+            envs: self
+                .slots
+                .iter()
+                .map(|s| SlotState {
+                    faults: s.faults.to_args(),
+                    needs_reset: s.needs_reset,
+                    episode: s.runner.state.clone(),
+                })
+                .collect(),
+        };
+        let text = serde_json::to_string(&state).map_err(runtime)?;
+        let restore = py.get_type::<VecSim>().getattr("_from_state")?;
+        Ok((restore, PyTuple::new(py, [text])?))
+    }
+
+    /// A `VecSim` from its pickled state ([`VecSim::__reduce__`]).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &str) -> PyResult<Self> {
+        let st: VecState = serde_json::from_str(state).map_err(|e| arg_error("state", e))?;
+        let config = serde_json::to_string(&st.config).map_err(runtime)?;
+        let policy = match &st.policy {
+            Some(text) => Some(Bound::new(py, PyPolicy::from_state_json(text)?)?),
+            None => None,
+        };
+        let mut v = VecSim::new(
+            st.envs.len(),
+            &st.observation,
+            vec!["none".into()],
+            st.maze_seed,
+            None,
+            Some(&config),
+            None,
+            st.num_threads.filter(|&n| n > 1).or(Some(1)),
+            None,
+            policy.as_ref().map(|p| p.borrow()),
+            &st.step,
+            None,
+            st.same_step,
+        )?;
+        v.closed = st.closed;
+        let settings = v.settings.clone();
+        for (slot, s) in v.slots.iter_mut().zip(st.envs) {
+            slot.faults = Arc::new(FaultChoice::from_args(&s.faults.0, s.faults.1)?);
+            slot.needs_reset = s.needs_reset;
+            let mut last = None;
+            slot.runner
+                .restore(
+                    &settings,
+                    &slot.faults,
+                    s.episode,
+                    slot.policy.as_mut(),
+                    &mut |step| last = Some(*step),
+                )
+                .map_err(|e| arg_error("state", e))?;
+            if let Some(step) = last {
+                slot.record(&settings, &step);
+            }
+        }
+        Ok(v)
     }
 }
 
-fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<FaultSpec>> {
+/// The batch's arrays as a dict of bytearrays (see [`VecSim::step`]).
+fn arrays<'py>(py: Python<'py>, b: &Batch) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
+    d.set_item("obs", f64s(&b.obs)?)?;
+    d.set_item("reward", f64s(&b.reward)?)?;
+    d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
+    d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
+    d.set_item("pose", f64s(&b.pose)?)?;
+    d.set_item("distance", f64s(&b.distance)?)?;
+    d.set_item("coverage_cells", f64s(&b.coverage_cells)?)?;
+    d.set_item("step", f64s(&b.step)?)?;
+    d.set_item("working", PyByteArray::new(py, &b.working))?;
+    d.set_item(
+        "episode_seed",
+        bytes_of(py, &b.episode_seed, u64::to_ne_bytes)?,
+    )?;
+    d.set_item("scenario", bytes_of(py, &b.scenario, u32::to_ne_bytes)?)?;
+    Ok(d)
+}
+
+fn runtime(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+/// The worker pool of `num_threads` (None: one per core; 1: none, the caller's thread).
+fn thread_pool(num_threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match num_threads {
+        Some(0) => Err(arg_error("num_threads", "must be at least 1")),
+        Some(1) => Ok(None),
+        n => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.unwrap_or(0))
+            .build()
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}"))),
+    }
+}
+
+fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<Arc<FaultChoice>>> {
     match faults.len() {
-        1 => Ok(vec![fault_spec(&faults[0])?; n]),
-        k if k == n => faults.iter().map(|f| fault_spec(f)).collect(),
+        1 => {
+            let shared = Arc::new(FaultChoice::fixed(&faults[0])?);
+            Ok(vec![shared; n])
+        }
+        k if k == n => faults
+            .iter()
+            .map(|f| FaultChoice::fixed(f).map(Arc::new))
+            .collect(),
         k => Err(arg_error(
             "fault",
             format!("expected one fault spec or {n} (one per environment), got {k}"),
@@ -359,6 +550,15 @@ fn fault_list(faults: &[String], n: usize) -> PyResult<Vec<FaultSpec>> {
 }
 
 impl VecSim {
+    fn check_open(&self, what: &str) -> PyResult<()> {
+        if self.closed {
+            return Err(PyRuntimeError::new_err(format!(
+                "{what}: the vector env is closed"
+            )));
+        }
+        Ok(())
+    }
+
     fn batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         if let Some((i, e)) = self
             .slots
@@ -370,19 +570,26 @@ impl VecSim {
                 "environment {i} could not reset: {e}"
             )));
         }
-        self.out.gather(&self.slots, self.kind.size());
-        let b = &self.out;
-        let d = PyDict::new(py);
-        d.set_item("obs", f64_bytes(py, &b.obs)?)?;
-        d.set_item("reward", f64_bytes(py, &b.reward)?)?;
-        d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
-        d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
-        d.set_item("pose", f64_bytes(py, &b.pose)?)?;
-        d.set_item("distance", f64_bytes(py, &b.distance)?)?;
-        d.set_item("coverage_cells", f64_bytes(py, &b.coverage_cells)?)?;
-        d.set_item("step", f64_bytes(py, &b.step)?)?;
-        d.set_item("working", PyByteArray::new(py, &b.working))?;
-        d.set_item("episode_seed", u64_bytes(py, &b.episode_seed)?)?;
+        let dim = self.settings.obs_size();
+        self.out.gather(self.slots.iter().map(|s| &s.out), dim);
+        let d = arrays(py, &self.out)?;
+        if self.same_step {
+            let none = Out::default();
+            self.finals.gather(
+                self.slots
+                    .iter()
+                    .map(|s| s.final_out.as_ref().unwrap_or(&none)),
+                dim,
+            );
+            let f = arrays(py, &self.finals)?;
+            let ended: Vec<u8> = self
+                .slots
+                .iter()
+                .map(|s| u8::from(s.final_out.is_some()))
+                .collect();
+            f.set_item("ended", PyByteArray::new(py, &ended))?;
+            d.set_item("final", f)?;
+        }
         Ok(d)
     }
 }
