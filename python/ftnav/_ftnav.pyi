@@ -48,6 +48,7 @@ class Sim:
         step: str = "wheels",
         faults: Optional[List[Tuple[str, float]]] = None,
         max_steps: Optional[int] = None,
+        xi: Optional[str] = None,
     ) -> None: ...
     @property
     def observation_size(self) -> int: ...
@@ -90,6 +91,7 @@ class VecSim:
         step: str = "wheels",
         max_steps: Optional[int] = None,
         same_step: bool = False,
+        xi: Optional[str] = None,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

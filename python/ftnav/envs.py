@@ -95,6 +95,7 @@ class MazeEnv(gymnasium.Env):
       registered ``spec.max_episode_steps``; longer with ``config={"episode":
       {"max_steps": N}}`` and ``max_episode_steps=N``).
     - **info**: ``pose`` (x, y, θ), ``distance`` (m), ``coverage_cells``, ``working`` (ξ),
+      ``detected`` (the detector's ξ̂), ``true_working`` (the true ξ),
       ``step``, ``elapsed`` (s), ``readings`` and ``true_ranges`` (m), ``collided``,
       ``fault`` (the episode's fault scenario). :attr:`episode_seed` is the simulator seed
       of the current episode.
@@ -105,7 +106,10 @@ class MazeEnv(gymnasium.Env):
     of weights, from the episode's seed (``info["fault"]`` names it; the observation does
     not); ``maze_seed`` — a fixed maze (None: a fresh maze per episode, drawn from the
     episode's seed); ``config`` — a simulator TOML path or a dict of the same fields;
-    ``world`` — ``"maze"``, ``"arena"``, ``"arena-obstacle"`` or a map file.
+    ``world`` — ``"maze"``, ``"arena"``, ``"arena-obstacle"`` or a map file; ``xi`` —
+    where the working-sensor flags ξ come from: ``"detected"`` (the online fault
+    detector's ξ̂, the default) or ``"oracle"`` (the simulator's truth, the paper's
+    protocol). A sensor not trusted reads the maximum range with ξ = 0.
     ``reset(options=...)`` takes ``fault``, ``faults``, ``maze_seed`` for the following
     episodes and ``perception`` for this one.
 
@@ -129,6 +133,7 @@ class MazeEnv(gymnasium.Env):
         observation: str = "simple",
         faults: Any = None,
         step: str = "wheels",
+        xi: Optional[str] = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: unknown render mode {render_mode!r}; valid: rgb_array or None")
@@ -149,6 +154,7 @@ class MazeEnv(gymnasium.Env):
             record_trace=render_mode == "rgb_array",
             step=step,
             faults=faults_arg(faults),
+            xi=xi,
         )
         self.render_mode = render_mode
         self.observation_kind = observation

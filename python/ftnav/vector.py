@@ -89,6 +89,7 @@ class MazeVectorEnv(VectorEnv):
         step: str = "wheels",
         max_episode_steps: Optional[int] = None,
         autoreset_mode: Any = None,
+        xi: Optional[str] = None,
     ):
         if render_mode is not None:
             raise ValueError("render_mode: the vector env does not render; use gymnasium.make for pictures")
@@ -115,6 +116,7 @@ class MazeVectorEnv(VectorEnv):
             policy=policy,
             step=step,
             same_step=same_step,
+            xi=xi,
         )
         if policy is not None and max_episode_steps == REGISTERED_MAX_EPISODE_STEPS:
             # make_vec passes the registered limit; a policy runs its own episode length
@@ -138,6 +140,7 @@ class MazeVectorEnv(VectorEnv):
                     step=step,
                     max_steps=limit,
                     same_step=same_step,
+                    xi=xi,
                 )
         self._sim = sim
         self.num_envs = num_envs

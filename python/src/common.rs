@@ -49,6 +49,19 @@ pub fn sim_config(
     Ok(cfg)
 }
 
+/// Sets where the policy's working-sensor flags ξ come from (`oracle` or `detected`;
+/// None: as configured, `detected` by default); errors name `xi`.
+pub fn set_xi(cfg: &mut SimConfig, xi: Option<&str>) -> PyResult<()> {
+    if let Some(name) = xi {
+        cfg.detection.xi = ftnav_sim::detect::XiMode::parse(name).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "xi: expected 'oracle' (the simulator's truth) or 'detected' (the online fault detector), got {name:?}"
+            ))
+        })?;
+    }
+    Ok(())
+}
+
 /// Shortens the episodes of `cfg` to `max_steps` policy steps (None: as configured). A
 /// limit beyond the configured episode length is refused (the episodes end there), with
 /// the configuration key that makes them longer; errors name `max_episode_steps`.
@@ -198,6 +211,10 @@ pub fn info_dict<'py>(
     d.set_item("distance", info.distance)?;
     d.set_item("coverage_cells", info.coverage_cells)?;
     d.set_item("working", (working[0], working[1], working[2]))?;
+    let [a, b, c] = info.detected;
+    d.set_item("detected", (a, b, c))?;
+    let [a, b, c] = info.true_working;
+    d.set_item("true_working", (a, b, c))?;
     d.set_item("step", info.step)?;
     d.set_item("elapsed", info.elapsed)?;
     d.set_item(

@@ -71,7 +71,7 @@ impl Sim {
     /// (`config_path`) or a JSON text of the same fields (`config_json`); `world` overrides
     /// the world kind.
     #[new]
-    #[pyo3(signature = (observation = "simple", fault = "none", maze_seed = None, config_path = None, config_json = None, world = None, record_trace = false, step = "wheels", faults = None, max_steps = None))]
+    #[pyo3(signature = (observation = "simple", fault = "none", maze_seed = None, config_path = None, config_json = None, world = None, record_trace = false, step = "wheels", faults = None, max_steps = None, xi = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         observation: &str,
@@ -84,6 +84,7 @@ impl Sim {
         step: &str,
         faults: Option<Vec<(String, f64)>>,
         max_steps: Option<u32>,
+        xi: Option<&str>,
     ) -> PyResult<Self> {
         let kind = ObsKind::parse(observation)?;
         let mode = StepMode::parse(step)?;
@@ -98,6 +99,7 @@ impl Sim {
             None => FaultChoice::fixed(fault)?,
         };
         let mut cfg = sim_config(config_path, config_json, world)?;
+        crate::common::set_xi(&mut cfg, xi)?;
         crate::common::limit_steps(&mut cfg, max_steps)?;
         let rig = SensorRig::new(&cfg.sensors, cfg.robot.radius);
         let encoder_bound = encoder_bound(&cfg);
@@ -319,6 +321,7 @@ impl Sim {
             None,
             st.record_trace,
             &st.step,
+            None,
             None,
             None,
         )?;

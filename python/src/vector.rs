@@ -146,7 +146,7 @@ impl VecSim {
     /// environment; `num_threads` workers step them (None: one per core; 1: no threads);
     /// `policy` steps the batch itself; `step` is `wheels` or `fault-tolerant`.
     #[new]
-    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None, same_step = false))]
+    #[pyo3(signature = (num_envs, observation = "simple", faults = vec!["none".to_string()], maze_seed = None, config_path = None, config_json = None, world = None, num_threads = None, sample = None, policy = None, step = "wheels", max_steps = None, same_step = false, xi = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -162,6 +162,7 @@ impl VecSim {
         step: &str,
         max_steps: Option<u32>,
         same_step: bool,
+        xi: Option<&str>,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(arg_error("num_envs", "must be at least 1"));
@@ -190,6 +191,7 @@ impl VecSim {
             ));
         }
         let mut cfg = sim_config(config_path, config_json, world)?;
+        crate::common::set_xi(&mut cfg, xi)?;
         crate::common::limit_steps(&mut cfg, max_steps)?;
         let encoder_bound = encoder_bound(&cfg);
         if let (Some(p), None) = (&policy, max_steps) {
@@ -470,6 +472,7 @@ impl VecSim {
             &st.step,
             None,
             st.same_step,
+            None,
         )?;
         v.closed = st.closed;
         let settings = v.settings.clone();

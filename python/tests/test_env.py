@@ -56,7 +56,7 @@ def test_unseeded_resets_continue_the_seed_sequence():
 
 
 def test_observation_layouts_and_info():
-    env = gymnasium.make("ftnav/MazeFaultAware-v0", fault="front")
+    env = gymnasium.make("ftnav/MazeFaultAware-v0", fault="front", xi="oracle")
     obs, info = env.reset(seed=1)
     assert obs.shape == (13,)
     assert list(obs[:3]) == [1.0, 0.0, 1.0]  # ξ: the front sensor is dead
@@ -119,7 +119,7 @@ def test_fixed_maze_and_world_kinds(tmp_path):
 def test_reset_options_change_fault_and_maze():
     env = ftnav.MazeEnv()
     _, info = env.reset(seed=0, options={"fault": "left+front", "maze_seed": 2019})
-    assert list(info["working"]) == [True, False, False]
+    assert list(info["true_working"]) == [True, False, False]
 
 
 def test_render_shows_maze_robot_cones_and_trail():

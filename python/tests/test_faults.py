@@ -14,7 +14,8 @@ XI = {"none": [1, 1, 1], "right": [0, 1, 1], "front": [1, 0, 1], "left": [1, 1, 
 
 
 def test_all_draws_every_mask_and_info_names_it():
-    env = gymnasium.make("ftnav/MazeFaultAware-v0", faults="all")
+    # ξ told (the oracle): the observation's flags are the drawn mask from the reset on.
+    env = gymnasium.make("ftnav/MazeFaultAware-v0", faults="all", xi="oracle")
     env.reset(seed=0)
     seen = Counter()
     for _ in range(140):
@@ -51,8 +52,10 @@ def test_reset_option_switches_between_fixed_and_sampled():
 
 def test_vector_env_draws_as_the_single_envs():
     n = 6
-    envs = ftnav.MazeVectorEnv(num_envs=n, faults="all", observation="fault-aware")
-    singles = [ftnav.MazeEnv(faults="all", observation="fault-aware") for _ in range(n)]
+    envs = ftnav.MazeVectorEnv(num_envs=n, faults="all", observation="fault-aware", xi="oracle")
+    singles = [
+        ftnav.MazeEnv(faults="all", observation="fault-aware", xi="oracle") for _ in range(n)
+    ]
     obs, info = envs.reset(seed=20)
     expect = [e.reset(seed=20 + i)[1]["fault"] for i, e in enumerate(singles)]
     assert list(info["fault"]) == expect and info["_fault"].all()
@@ -84,3 +87,23 @@ def test_bad_fault_sample_types():
         ftnav.MazeEnv(faults=[("front", "heavy")])
     with pytest.raises(TypeError, match="^faults: "):
         ftnav.MazeEnv(faults=3)
+
+
+def test_xi_is_a_keyword_of_both_envs_and_detection_is_in_info():
+    # A dead front sensor: told from the first reading, detected from the third.
+    told = gymnasium.make("ftnav/MazeFaultAware-v0", fault="front", xi="oracle")
+    found = gymnasium.make("ftnav/MazeFaultAware-v0", fault="front", xi="detected")
+    _, i_told = told.reset(seed=3)
+    _, i_found = found.reset(seed=3)
+    assert tuple(i_told["working"]) == (True, False, True)
+    assert tuple(i_found["working"]) == (True, True, True)
+    assert tuple(i_found["true_working"]) == (True, False, True)
+    for _ in range(2):
+        _, _, _, _, i_found = found.step(np.array([0.4, 0.4], dtype=np.float32))
+    assert tuple(i_found["detected"]) == (True, False, True)
+    assert tuple(i_found["working"]) == (True, False, True)
+    vec = ftnav.MazeVectorEnv(num_envs=2, fault="front", observation="fault-aware", xi="oracle")
+    obs, _ = vec.reset(seed=1)
+    assert [list(row[:3]) for row in obs] == [[1, 0, 1], [1, 0, 1]]
+    with pytest.raises(ValueError, match="xi"):
+        gymnasium.make("ftnav/Maze-v0", xi="told")

@@ -55,7 +55,9 @@ def test_fault_tolerant_policy_in_python_equals_evaluate(name, fault):
 
 
 def test_a_users_fault_tolerant_controller_runs_in_the_fault_tolerant_step():
-    env = gymnasium.make("ftnav/MazeFaultAware-v0", step="fault-tolerant", fault="front")
+    env = gymnasium.make(
+        "ftnav/MazeFaultAware-v0", step="fault-tolerant", fault="front", xi="oracle"
+    )
     assert env.action_space.shape == (8,) and env.observation_space.shape == (39,)
     obs, info = env.reset(seed=0, options={"perception": [0.2, -0.2, 0.0, 0.0, -0.2, 0.2]})
     assert env.observation_space.contains(obs)

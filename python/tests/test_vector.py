@@ -17,7 +17,9 @@ def test_make_vec_uses_the_rust_vector_env():
     assert obs.shape == (4, 8) and envs.observation_space.contains(obs)
     obs, r, term, trunc, info = envs.step(envs.action_space.sample())
     assert r.shape == (4,) and term.dtype == np.bool_ and info["pose"].shape == (4, 3)
-    fa = gymnasium.make_vec("ftnav/MazeFaultAware-v0", num_envs=3, fault=["none", "front", "left"])
+    fa = gymnasium.make_vec(
+        "ftnav/MazeFaultAware-v0", num_envs=3, fault=["none", "front", "left"], xi="oracle"
+    )
     obs, info = fa.reset(seed=0)
     assert obs.shape == (3, 13)
     assert obs[:, :3].tolist() == [[1, 1, 1], [1, 0, 1], [1, 1, 0]]

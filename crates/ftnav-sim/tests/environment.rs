@@ -168,17 +168,37 @@ fn episode_is_truncated_after_max_steps_and_perception_does_not_count() {
 
 #[test]
 fn dead_sensors_read_max_range_and_are_marked_in_xi() {
-    let mut env = Env::new(quiet_config()).unwrap();
+    let mut told = quiet_config();
+    told.detection.xi = ftnav_sim::detect::XiMode::Oracle;
+    let mut env = Env::new(told).unwrap();
     env.set_world(open_box());
     let faults = FaultSpec::parse("front").unwrap();
     // In the middle of the box: every sensor would read 2 − 0.09 = 1.91 m if it worked.
-    start(&mut env, Pose::new(2.0, 2.0, 0.0), faults);
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), faults.clone());
     let s = env.step(WheelCommand::new(0, 0));
     assert_eq!(s.observation.ranges[1], 1.0);
     assert_eq!(s.observation.working, [true, false, true]);
     assert!((s.info.true_ranges[1] - 1.91).abs() < 1e-9);
     // The working side sensors read it: (2 − 0.09) / 4.
     assert!((s.observation.ranges[0] - 1.91 / 4.0).abs() < 1e-9);
+    // Not told, the detector finds the dead sensor at its third reading (the reset's is
+    // the first); standing still, the sides' unchanging readings prove nothing.
+    let mut env = Env::new(quiet_config()).unwrap();
+    env.set_world(open_box());
+    start(&mut env, Pose::new(2.0, 2.0, 0.0), faults);
+    let first = env.step(WheelCommand::new(0, 0));
+    assert_eq!(first.observation.working, [true; 3]);
+    assert_eq!(first.info.true_working, [true, false, true]);
+    assert_eq!(first.observation.ranges[1], 1.0);
+    let second = env.step(WheelCommand::new(0, 0));
+    assert_eq!(second.observation.working, [true, false, true]);
+    assert_eq!(second.info.detected, [true, false, true]);
+    for _ in 0..5 {
+        assert_eq!(
+            env.step(WheelCommand::new(0, 0)).observation.working,
+            [true, false, true]
+        );
+    }
 }
 
 #[test]
