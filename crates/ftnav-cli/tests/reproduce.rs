@@ -27,6 +27,8 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         "Training",
         "Transfer experiments",
         "Robustness beyond the paper",
+        "Fault tolerance without being told",
+        "Realistic faults (--faults realistic)",
     ] {
         let plain = section.replace("&#39;", "'");
         assert!(
@@ -38,6 +40,28 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
         !html.contains("http://") && !html.contains("https://"),
         "self-contained"
     );
+    // Each policy in its preset's ξ mode; the ftnav fault-tolerant policy once more told;
+    // the realistic battery for every policy, with its detection measured.
+    for e in v["results"].as_array().unwrap() {
+        let want = if e["policy"].as_str().unwrap().starts_with("paper-") {
+            "oracle"
+        } else {
+            "detected"
+        };
+        assert_eq!(e["xi"], want, "{}", e["policy"]);
+    }
+    let told = v["told_held_out_results"].as_array().unwrap();
+    assert_eq!(told.len(), 7);
+    assert!(told
+        .iter()
+        .all(|e| e["xi"] == "oracle" && e["policy"] == "fault-tolerant"));
+    let battery = v["realistic"].as_array().unwrap();
+    assert_eq!(battery.len() % 77, 0);
+    let stuck = battery
+        .iter()
+        .find(|e| e["policy"] == "fault-tolerant" && e["fault"] == "stuck:front=0.5")
+        .unwrap();
+    assert!(stuck["detection"]["flagged_fraction"].as_f64().unwrap() > 0.5);
     // Every claim of SPEC §9 is in the table with a verdict per preset (the default
     // first), and its figures are those in results.json.
     let claims = v["claims"].as_array().unwrap();

@@ -30,7 +30,7 @@ pub(super) fn told_and_detected(
     let s = report.section("Fault tolerance without being told");
     s.paragraph(
         "The paper's protocol tells the fault-tolerant policy which sensors work (ξ from the \
-         simulator's truth). A robot has to find out: under `detected` ξ is the online fault \
+         simulator's truth). A robot has to find out: with ξ detected it is the online fault \
          detector's ξ̂, computed from the readings and the wheel commands alone. The same \
          policy in the seven masks of the held-out mazes, both ways; the detector's delay is \
          in readings after the fault's first reading (four readings per step of this policy).",
@@ -141,7 +141,7 @@ pub(super) fn realistic(
     if measured.is_empty() {
         return Ok(());
     }
-    let s = report.section("Realistic faults (`--faults realistic`)");
+    let s = report.section("Realistic faults (--faults realistic)");
     s.paragraph(format!(
         "Every policy against the {} scenarios of the realistic battery in the test maze, each \
          policy with its preset's ξ (the paper preset's told, the others' detected): the seven \
