@@ -103,21 +103,26 @@ class MazeVectorEnv(VectorEnv):
 
             policy = load_policy(policy)
         path, text = config_args(config)
-        sim = _ftnav.VecSim(
-            num_envs,
-            observation=observation,
-            faults=fault_list(fault),
-            maze_seed=seed_arg(maze_seed, "maze_seed"),
-            config_path=path,
-            config_json=text,
-            world=world_arg(world),
-            num_threads=num_threads,
-            sample=faults_arg(faults),
-            policy=policy,
-            step=step,
-            same_step=same_step,
-            xi=xi,
-        )
+
+        def build(max_steps: Optional[int] = None) -> Any:
+            return _ftnav.VecSim(
+                num_envs,
+                observation=observation,
+                faults=fault_list(fault),
+                maze_seed=seed_arg(maze_seed, "maze_seed"),
+                config_path=path,
+                config_json=text,
+                world=world_arg(world),
+                num_threads=num_threads,
+                sample=faults_arg(faults),
+                policy=policy,
+                step=step,
+                max_steps=max_steps,
+                same_step=same_step,
+                xi=xi,
+            )
+
+        sim = build()
         if policy is not None and max_episode_steps == REGISTERED_MAX_EPISODE_STEPS:
             # make_vec passes the registered limit; a policy runs its own episode length
             # (its steps_per_episode, as in ftnav eval) unless another limit is given.
@@ -126,22 +131,7 @@ class MazeVectorEnv(VectorEnv):
             limit = positive_int(max_episode_steps, "max_episode_steps")
             check_episode_limit(limit, sim.max_steps)
             if limit != sim.max_steps:
-                sim = _ftnav.VecSim(
-                    num_envs,
-                    observation=observation,
-                    faults=fault_list(fault),
-                    maze_seed=seed_arg(maze_seed, "maze_seed"),
-                    config_path=path,
-                    config_json=text,
-                    world=world_arg(world),
-                    num_threads=num_threads,
-                    sample=faults_arg(faults),
-                    policy=policy,
-                    step=step,
-                    max_steps=limit,
-                    same_step=same_step,
-                    xi=xi,
-                )
+                sim = build(limit)
         self._sim = sim
         self.num_envs = num_envs
         self.render_mode = None

@@ -67,8 +67,8 @@ int main(void)
 }
 "#;
 
-/// The test firmware up to the records' table: the includes and the record type.
-const FIRMWARE_HEAD: &str = r#"#include <avr/interrupt.h>
+/// The includes of both test firmwares.
+const FIRMWARE_INCLUDES: &str = r#"#include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/pgmspace.h>
 #include <avr/sleep.h>
@@ -77,23 +77,12 @@ const FIRMWARE_HEAD: &str = r#"#include <avr/interrupt.h>
 
 #include "ftnav_policy.h"
 
-typedef struct {
-    float ranges_m[3];
-    float encoders[2];
-    float compass;
-    uint8_t working;
-    uint8_t reset;
-} record;
-
-static const record RECORDS[] PROGMEM = {
 "#;
 
-/// The test firmware after the records' table: the timer, the serial output and `main`,
-/// which steps the policy over every record and prints its command and cycle count.
-const FIRMWARE_TAIL: &str = r#"};
+/// Both test firmwares after their records' table: Timer1's cycle count and the UART.
+const FIRMWARE_RUNTIME: &str = r#"};
 
 static volatile uint16_t overflows;
-extern char __heap_start;
 
 ISR(TIMER1_OVF_vect) { ++overflows; }
 
@@ -129,6 +118,24 @@ static void put_num(long v)
     put(' ');
     put_str(buf);
 }
+"#;
+
+/// The policy firmware's record type, up to its table.
+const FIRMWARE_HEAD: &str = r#"typedef struct {
+    float ranges_m[3];
+    float encoders[2];
+    float compass;
+    uint8_t working;
+    uint8_t reset;
+} record;
+
+static const record RECORDS[] PROGMEM = {
+"#;
+
+/// The policy firmware after the runtime: `main`, which steps the policy over every
+/// record and prints its command and cycle count.
+const FIRMWARE_TAIL: &str = r#"
+extern char __heap_start;
 
 static void put_hex32(uint32_t v)
 {
@@ -222,7 +229,7 @@ int main(void)
 
 /// The test firmware's main file for `calls`.
 pub fn test_firmware(calls: &[FirmwareCall]) -> String {
-    let mut s = String::from(FIRMWARE_HEAD);
+    let mut s = format!("{FIRMWARE_INCLUDES}{FIRMWARE_HEAD}");
     for c in calls {
         let o = &c.obs;
         let working = o.working[0] | (o.working[1] << 1) | (o.working[2] << 2);
@@ -238,6 +245,7 @@ pub fn test_firmware(calls: &[FirmwareCall]) -> String {
             u8::from(c.reset),
         );
     }
+    s.push_str(FIRMWARE_RUNTIME);
     s.push_str(FIRMWARE_TAIL);
     s
 }
@@ -245,11 +253,9 @@ pub fn test_firmware(calls: &[FirmwareCall]) -> String {
 /// The detector firmware: recorded detector inputs in flash; for each it prints
 /// `D <index> <ξ̂ bits: right 1, front 2, left 4> <cycles>` (the update alone), then `E`.
 pub fn detector_firmware(calls: &[crate::record::DetectorCall]) -> String {
-    let mut s = String::from(
-        "#include <avr/interrupt.h>\n#include <avr/io.h>\n#include <avr/pgmspace.h>\n\
-         #include <avr/sleep.h>\n#include <stdlib.h>\n#include <string.h>\n\n\
-         #include \"ftnav_policy.h\"\n\n\
-         typedef struct {\n    uint32_t mm[3];\n    uint32_t held_ms;\n    int16_t left;\n\
+    let mut s = String::from(FIRMWARE_INCLUDES);
+    s.push_str(
+        "typedef struct {\n    uint32_t mm[3];\n    uint32_t held_ms;\n    int16_t left;\n\
          \x20   int16_t right;\n    uint8_t reset;\n} record;\n\n\
          static const record RECORDS[] PROGMEM = {\n",
     );
@@ -266,45 +272,13 @@ pub fn detector_firmware(calls: &[crate::record::DetectorCall]) -> String {
             u8::from(c.reset)
         );
     }
+    s.push_str(FIRMWARE_RUNTIME);
     s.push_str(DETECTOR_FIRMWARE_TAIL);
     s
 }
 
-/// The detector firmware after its records: timer, UART and `main`.
-const DETECTOR_FIRMWARE_TAIL: &str = r#"};
-
-static volatile uint16_t overflows;
-
-ISR(TIMER1_OVF_vect) { ++overflows; }
-
-static uint32_t cycles(void)
-{
-    uint8_t sreg = SREG;
-    uint16_t t, o;
-    cli();
-    t = TCNT1;
-    o = overflows;
-    if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o;
-    SREG = sreg;
-    return ((uint32_t)o << 16) | t;
-}
-
-static void put(char c)
-{
-    while (!(UCSR0A & _BV(UDRE0))) {
-    }
-    UDR0 = c;
-}
-
-static void put_num(long v)
-{
-    char buf[12];
-    char *p = buf;
-    ltoa(v, buf, 10);
-    put(' ');
-    while (*p) put(*p++);
-}
-
+/// The detector firmware after the runtime: `main`.
+const DETECTOR_FIRMWARE_TAIL: &str = r#"
 int main(void)
 {
     static ftnav_detector detector;
@@ -348,14 +322,7 @@ int main(void)
 
 /// Runs the detector firmware in simavr; returns ξ̂ bits and cycles of every update.
 pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, String> {
-    let out = Command::new("timeout")
-        .arg(timeout_s.to_string())
-        .args(["simavr", "-m", "atmega328p", "-f", "16000000"])
-        .arg(elf)
-        .output()
-        .map_err(|e| format!("simavr: {e}"))?;
-    let text =
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    let (text, code) = run_simavr(elf, timeout_s)?;
     let mut rows = Vec::new();
     let mut complete = false;
     for line in strip_ansi(&text).lines() {
@@ -377,11 +344,7 @@ pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, S
     if complete {
         Ok(rows)
     } else {
-        Err(format!(
-            "simavr (exit {:?}) did not finish:\n{}",
-            out.status.code(),
-            text.chars().take(2000).collect::<String>()
-        ))
+        Err(incomplete(&text, code))
     }
 }
 
@@ -460,6 +423,13 @@ pub struct FirmwareRun {
 
 /// Runs an executable in simavr (ATmega328P at 16 MHz), at most `timeout_s` seconds.
 pub fn simulate(elf: &Path, timeout_s: u32) -> Result<FirmwareRun, String> {
+    let (text, code) = run_simavr(elf, timeout_s)?;
+    parse_uart(&text).ok_or_else(|| incomplete(&text, code))
+}
+
+/// Runs an executable in simavr; returns what it printed (stderr, then stdout) and its
+/// exit code.
+fn run_simavr(elf: &Path, timeout_s: u32) -> Result<(String, Option<i32>), String> {
     let out = Command::new("timeout")
         .arg(timeout_s.to_string())
         .args(["simavr", "-m", "atmega328p", "-f", "16000000"])
@@ -468,13 +438,15 @@ pub fn simulate(elf: &Path, timeout_s: u32) -> Result<FirmwareRun, String> {
         .map_err(|e| format!("simavr: {e}"))?;
     let text =
         String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
-    parse_uart(&text).ok_or_else(|| {
-        format!(
-            "simavr (exit {:?}) did not print a complete run:\n{}",
-            out.status.code(),
-            text.chars().take(2000).collect::<String>()
-        )
-    })
+    Ok((text, out.status.code()))
+}
+
+/// The error of a run that did not reach its end line.
+fn incomplete(text: &str, code: Option<i32>) -> String {
+    format!(
+        "simavr (exit {code:?}) did not print a complete run:\n{}",
+        text.chars().take(2000).collect::<String>()
+    )
 }
 
 /// Reads simavr's echo of the UART; `None` unless the run reached its end line.

@@ -79,26 +79,31 @@ fn last_error() -> String {
     }
 }
 
+/// Opens the library at `path` and returns a lookup of its symbols by name.
+fn open_library(path: &Path) -> Result<impl Fn(&str) -> Result<*mut c_void, String>, String> {
+    let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
+    // SAFETY: a valid NUL-terminated path; the library has no constructors.
+    let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
+    if handle.is_null() {
+        return Err(last_error());
+    }
+    Ok(move |name: &str| -> Result<*mut c_void, String> {
+        let c_name = CString::new(name).expect("no NUL in symbol names");
+        // SAFETY: a live handle (libraries stay loaded) and a valid symbol name.
+        let p = unsafe { dlsym(handle, c_name.as_ptr()) };
+        if p.is_null() {
+            Err(format!("{name}: {}", last_error()))
+        } else {
+            Ok(p)
+        }
+    })
+}
+
 impl CLibrary {
     /// Loads a shared library built from the generated files plus the size shim
     /// ([`crate::compile::SHIM`]).
     pub fn load(path: &Path) -> Result<Arc<Self>, String> {
-        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
-        // SAFETY: a valid NUL-terminated path; the library has no constructors.
-        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
-        if handle.is_null() {
-            return Err(last_error());
-        }
-        let sym = |name: &str| -> Result<*mut c_void, String> {
-            let c_name = CString::new(name).expect("no NUL in symbol names");
-            // SAFETY: a live handle and a valid symbol name.
-            let p = unsafe { dlsym(handle, c_name.as_ptr()) };
-            if p.is_null() {
-                Err(format!("{name}: {}", last_error()))
-            } else {
-                Ok(p)
-            }
-        };
+        let sym = open_library(path)?;
         // SAFETY: the symbols are the generated functions, whose C signatures are the
         // function-pointer types above.
         let (reset, step, size) = unsafe {
@@ -160,18 +165,7 @@ pub struct CFloatFn(FloatFn);
 impl CFloatFn {
     /// Loads `name` from the library at `path`; it must have the C type `float (float)`.
     pub fn load(path: &Path, name: &str) -> Result<Self, String> {
-        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
-        let c_name = CString::new(name).map_err(|e| e.to_string())?;
-        // SAFETY: valid NUL-terminated strings; the library has no constructors.
-        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
-        if handle.is_null() {
-            return Err(last_error());
-        }
-        // SAFETY: a live handle and a valid symbol name.
-        let p = unsafe { dlsym(handle, c_name.as_ptr()) };
-        if p.is_null() {
-            return Err(format!("{name}: {}", last_error()));
-        }
+        let p = open_library(path)?(name)?;
         // SAFETY: the caller names a function of C type `float (float)`.
         Ok(CFloatFn(unsafe {
             std::mem::transmute::<*mut c_void, FloatFn>(p)
@@ -204,22 +198,7 @@ impl CDetector {
     /// Loads the detector from a library built by [`crate::compile::host_library`]; its
     /// state is `ftnav_detector_size()` bytes (from the shim).
     pub fn load(path: &Path) -> Result<Self, String> {
-        let c_path = CString::new(path.to_string_lossy().as_bytes()).map_err(|e| e.to_string())?;
-        // SAFETY: a valid NUL-terminated path; the library has no constructors.
-        let handle = unsafe { dlopen(c_path.as_ptr(), RTLD_NOW) };
-        if handle.is_null() {
-            return Err(last_error());
-        }
-        let sym = |name: &str| -> Result<*mut c_void, String> {
-            let c_name = CString::new(name).expect("no NUL in symbol names");
-            // SAFETY: a live handle and a valid symbol name.
-            let p = unsafe { dlsym(handle, c_name.as_ptr()) };
-            if p.is_null() {
-                Err(format!("{name}: {}", last_error()))
-            } else {
-                Ok(p)
-            }
-        };
+        let sym = open_library(path)?;
         // SAFETY: the symbols are the generated functions, whose C signatures are the
         // function-pointer types above (and the shim's size function).
         let (reset, update, size) = unsafe {

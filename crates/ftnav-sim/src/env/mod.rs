@@ -385,11 +385,6 @@ impl Env {
         self.faults.spec()
     }
 
-    /// The faults of the current episode as they act (their onsets resolved).
-    pub fn fault_state(&self) -> &FaultState {
-        &self.faults
-    }
-
     /// The true ξ now: `false` for a sensor an untrustworthy fault acts on.
     pub fn true_working(&self) -> [bool; N_SENSORS] {
         self.faults.working_at(self.step)

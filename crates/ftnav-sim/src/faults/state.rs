@@ -51,12 +51,6 @@ impl FaultState {
         self.sensor_windows[i]
     }
 
-    /// Whether sensor `i` has a fault acting at policy step `step`.
-    #[inline]
-    pub fn sensor_active(&self, i: usize, step: u32) -> bool {
-        self.spec.sensors[i] != SensorFault::None && self.sensor_windows[i].contains(step)
-    }
-
     /// The motor gains (left, right) at policy step `step`.
     #[inline]
     pub fn motor_gains_at(&self, step: u32) -> [f64; 2] {
