@@ -279,9 +279,9 @@ pub struct TrainArgs {
     #[arg(long, value_enum, default_value_t = PresetArg::Ftnav)]
     pub preset: PresetArg,
     /// Where the policy's working-sensor flags ξ come from in training: `detected` (the
-    /// online fault detector) or `oracle` (the simulator's truth). Default: `oracle` for
-    /// both presets (training told; see docs/DECISIONS.md), unless the configuration file
-    /// sets `detection.xi`.
+    /// online fault detector) or `oracle` (the simulator's truth). Default: the preset's
+    /// (`detected` for the `ftnav` fault-tolerant policy, `oracle` for the others; see
+    /// docs/DECISIONS.md), unless the configuration file sets `detection.xi`.
     #[arg(long, value_name = "MODE", value_parser = ["oracle", "detected"])]
     pub xi: Option<String>,
     /// Generations of the main phase (paper: 1000; at most 10,000,000).

@@ -26,6 +26,52 @@ use serde::{Deserialize, Serialize};
 /// Generations of each of the `ftnav` preset's four tuning runs of the simple policy.
 const SIMPLE_TUNING_GENERATIONS: u64 = 100;
 
+/// Generations of the `ftnav` preset's tuning of the fault-tolerant clone.
+const FAULT_TOLERANT_TUNING_GENERATIONS: u64 = 150;
+/// Passes of the `ftnav` preset's cloning of the demonstrator into the fault-tolerant
+/// network.
+const FAULT_TOLERANT_CLONING_EPOCHS: u32 = 45;
+
+/// Extra faults of the `ftnav` fault-tolerant policy's training, beside the seven masks,
+/// with their weights: real sensor faults on the front sensor (the one whose loss costs
+/// most), starting at a random step, and a weak motor on either side. Their values differ
+/// from those of the `realistic` battery on purpose, so the battery scores faults the
+/// policy has not been trained on.
+const FAULT_TOLERANT_EXTRA_FAULTS: [(&str, f64); 7] = [
+    ("dead:front@random", 1.0),
+    ("stuck:front=1@random", 1.0),
+    ("dropout:front=0.4@random", 1.0),
+    ("noise:front=0.15", 1.0),
+    ("bias:front=-0.2", 0.5),
+    ("motor:left=0.6", 1.0),
+    ("motor:right=0.6", 1.0),
+];
+
+/// The `ftnav` fault-tolerant policy's training faults: the seven masks (the two with only
+/// one side sensor weighted 3: their episodes earn less, so tuning on the mean return would
+/// trade them away) and [`FAULT_TOLERANT_EXTRA_FAULTS`].
+fn fault_tolerant_training_faults() -> Vec<WeightedScenario> {
+    let masks = FaultScenario::paper_masks().into_iter().map(|scenario| {
+        let dead = scenario
+            .spec
+            .working_at_onset()
+            .iter()
+            .filter(|w| !**w)
+            .count();
+        WeightedScenario {
+            weight: if dead == 2 { 3.0 } else { 1.0 },
+            scenario,
+        }
+    });
+    let extra = FAULT_TOLERANT_EXTRA_FAULTS
+        .iter()
+        .map(|&(name, weight)| WeightedScenario {
+            scenario: FaultScenario::parse(name).expect("a valid built-in scenario"),
+            weight,
+        });
+    masks.chain(extra).collect()
+}
+
 /// A named training configuration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -91,42 +137,35 @@ impl Preset {
                 }),
                 ..paper
             },
-            // The search starts from the scanning demonstrator cloned into the network and
-            // CMA-ES tunes it with the fine-tuning step size on the seven masks, each in its
-            // share of every generation; the two masks with only one side sensor weighted 3
-            // (their episodes earn less, so tuning on the mean return would trade them away).
+            // The search starts from the demonstrator cloned into the network (with the
+            // detector in the loop, as the policy runs) and CMA-ES tunes it with the
+            // fine-tuning step size, 32 episodes per candidate, on the seven masks and the
+            // extra faults, each in its share of every generation.
             (Preset::Ftnav, Architecture::FaultTolerant) => TrainConfig {
                 generations: 0,
-                fine_tune_generations: 300,
-                start: SearchStart::Imitation(ImitationConfig::default()),
-                faults: FaultScenario::paper_masks()
-                    .into_iter()
-                    .map(|scenario| {
-                        let dead = scenario
-                            .spec
-                            .working_at_onset()
-                            .iter()
-                            .filter(|w| !**w)
-                            .count();
-                        WeightedScenario {
-                            weight: if dead == 2 { 3.0 } else { 1.0 },
-                            scenario,
-                        }
-                    })
-                    .collect(),
+                fine_tune_generations: FAULT_TOLERANT_TUNING_GENERATIONS,
+                episodes_per_candidate: 32,
+                start: SearchStart::Imitation(ImitationConfig {
+                    epochs: FAULT_TOLERANT_CLONING_EPOCHS,
+                    ..ImitationConfig::default()
+                }),
+                faults: fault_tolerant_training_faults(),
                 fault_sampling: FaultSampling::Stratified,
                 ..paper
             },
         }
     }
 
-    /// The simulator configuration training runs in (the reward lives here). Both presets
-    /// train with ξ told (`oracle`): trained with the detector in the loop on the seven
-    /// masks, the `ftnav` fault-tolerant policy came out worse with ξ detected than the
-    /// one trained told (docs/DECISIONS.md, "Fault lifecycle, online fault detection").
+    /// The simulator configuration training runs in (the reward lives here). The `ftnav`
+    /// fault-tolerant policy trains with the detector in the loop (`detected`), as it runs;
+    /// the other three train with ξ told (`oracle`): the paper's protocol, and the simple
+    /// policy reads no ξ (docs/DECISIONS.md, "Fault lifecycle, online fault detection").
     pub fn sim_config(self, architecture: Architecture) -> SimConfig {
         let mut sim = SimConfig::default();
-        sim.detection.xi = XiMode::Oracle;
+        sim.detection.xi = match (self, architecture) {
+            (Preset::Ftnav, Architecture::FaultTolerant) => XiMode::Detected,
+            _ => XiMode::Oracle,
+        };
         if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
             sim.reward.collision_penalty = 400.0;
             sim.reward.new_map_cell_reward = 1.0;
@@ -172,15 +211,19 @@ impl Preset {
                  first entered earns 1 and each metre driven forwards 25 (under SPEC's reward \
                  a collision costs only the rewards it forfeits and driving fast is paid only \
                  through earlier coverage, so training from the origin settles on a slow \
-                 style). Fault-tolerant policy: SPEC's reward, but the search \
-                 starts from a hand-written scanning demonstrator (it turns so that a side \
-                 sensor looks where it is about to drive) cloned into the network by \
-                 supervised learning, and CMA-ES tunes it for 300 generations with the \
-                 fine-tuning step size on the seven masks (the two with only one side sensor \
-                 weighted 3, every mask in its share of each generation) — because trained \
-                 from the origin it settles on circling in place, which is safe in every \
-                 mask, and never finds how to look before it drives with the front sensor \
-                 dead."
+                 style). Fault-tolerant policy: SPEC's reward, with the online fault \
+                 detector in the loop (ξ detected, as it runs), but the search starts from a \
+                 hand-written demonstrator (with the front trusted it cruises ahead and \
+                 turns at walls; without it, it turns so that a side sensor looks where it \
+                 is about to drive) cloned into the network by supervised learning, and \
+                 CMA-ES tunes it for 150 generations with the fine-tuning step size and 32 \
+                 episodes per candidate on the seven masks (the two with only one side \
+                 sensor weighted 3) and on real sensor faults of the front sensor from a \
+                 random step (dead, stuck at 1 m, dropout 0.4, noise 0.15, bias −0.2) and a \
+                 weak motor, every scenario in its share of each generation — because \
+                 trained from the origin it settles on circling in place, which is safe in \
+                 every mask, and never finds how to look before it drives with the front \
+                 sensor dead."
             }
         }
     }
@@ -199,6 +242,39 @@ mod tests {
             assert_eq!(Preset::Paper.sim_config(arch), paper_sim);
             assert_eq!(Preset::Paper.eval_config(), paper_sim);
             assert_eq!(Preset::Ftnav.eval_config(), SimConfig::default());
+        }
+    }
+
+    #[test]
+    fn the_ftnav_fault_tolerant_policy_trains_with_the_detector_on_more_than_the_masks() {
+        let sim = Preset::Ftnav.sim_config(Architecture::FaultTolerant);
+        assert_eq!(sim.detection.xi, XiMode::Detected);
+        assert_eq!(
+            Preset::Ftnav.sim_config(Architecture::Simple).detection.xi,
+            XiMode::Oracle
+        );
+        let faults = Preset::Ftnav
+            .train_config(Architecture::FaultTolerant)
+            .faults;
+        let masks = FaultScenario::paper_masks();
+        assert_eq!(
+            faults.len(),
+            masks.len() + FAULT_TOLERANT_EXTRA_FAULTS.len()
+        );
+        for (w, m) in faults.iter().zip(&masks) {
+            assert_eq!(&w.scenario, m);
+        }
+        // None of the extra faults is a scenario of the realistic battery: the battery
+        // scores faults the policy was not trained on.
+        let battery = ftnav_sim::faults::realistic_battery_names();
+        for (name, _) in FAULT_TOLERANT_EXTRA_FAULTS {
+            let spec = &FaultScenario::parse(name).unwrap().spec;
+            assert!(
+                battery
+                    .iter()
+                    .all(|b| &FaultScenario::parse(b).unwrap().spec != spec),
+                "{name} is in the battery"
+            );
         }
     }
 

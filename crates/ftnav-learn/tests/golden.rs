@@ -58,8 +58,9 @@ fn the_shipped_simple_policy_survives_as_it_did() {
 
 #[test]
 fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() {
+    // As it runs: the dead sensor found by the online detector, not told.
     assert_eq!(
-        measure("fault-tolerant", Mask::Front, XiMode::Oracle),
+        measure("fault-tolerant", Mask::Front, XiMode::Detected),
         GOLDEN_FT_FRONT
     );
 }
