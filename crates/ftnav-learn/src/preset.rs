@@ -21,6 +21,7 @@ use crate::train::{FaultSampling, SearchStart, TrainConfig};
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
+use ftnav_sim::reward::RewardConfig;
 use serde::{Deserialize, Serialize};
 
 /// Generations of each of the `ftnav` preset's four tuning runs of the simple policy.
@@ -127,12 +128,17 @@ impl Preset {
     pub fn sim_config(self, architecture: Architecture) -> SimConfig {
         let mut sim = SimConfig::default();
         sim.detection.xi = XiMode::Oracle;
-        if (self, architecture) == (Preset::Ftnav, Architecture::Simple) {
-            sim.reward.collision_penalty = 400.0;
-            sim.reward.new_map_cell_reward = 1.0;
-            sim.reward.distance_reward = 25.0;
-        }
+        sim.reward = self.reward(architecture);
         sim
+    }
+
+    /// The reward an architecture trains on: [`RewardConfig::ftnav_simple`] for the
+    /// `ftnav` preset's simple policy, SPEC §5's ([`RewardConfig::spec`]) otherwise.
+    pub fn reward(self, architecture: Architecture) -> RewardConfig {
+        match (self, architecture) {
+            (Preset::Ftnav, Architecture::Simple) => RewardConfig::ftnav_simple(),
+            _ => RewardConfig::spec(),
+        }
     }
 
     /// Where the preset's policies take their working-sensor flags ξ from when they are

@@ -16,7 +16,7 @@
 //! | [`detect`] | the online fault detector (ξ̂) and where the policy's ξ comes from |
 //! | [`coverage`] | coverage grids updated along the robot's path |
 //! | [`env`](mod@env) | the task environment (`reset` / `step`, the episode loop) |
-//! | [`reward`] | the reward of a policy step (SPEC §5) and its optional shaping terms |
+//! | [`reward`] | the reward of every move (SPEC §5), its optional shaping terms and collision penalty, the presets' rewards as named constructors |
 //! | [`config`] | the simulator's configuration (`SimConfig`), TOML loading, errors and range checks |
 //! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |

@@ -1,5 +1,8 @@
-//! The reward of a policy step: SPEC §5 by default, with the shaping terms of ftnav's
-//! own training preset as options.
+//! The reward of a move: SPEC §5 by default, with the shaping terms of ftnav's own
+//! training preset as options. [`RewardConfig::move_reward`] is the one place a move's
+//! reward is computed (the environment only says how the move ended), and each training
+//! preset's reward is a named constructor: [`RewardConfig::spec`] (the default) and
+//! [`RewardConfig::ftnav_simple`].
 //!
 //! SPEC §5 scores a policy step as r = rf × Σλ: rf is 1 iff the command drives forwards
 //! within `v_err` of straight and above `v_min` on both wheels, and Σλ is the number of
@@ -82,7 +85,28 @@ pub struct RewardConfig {
 }
 
 impl Default for RewardConfig {
+    /// [`RewardConfig::spec`].
     fn default() -> Self {
+        RewardConfig::spec()
+    }
+}
+
+/// How a move ended, as its reward sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MoveEnd {
+    /// The move (a policy step or a perception move) ended in a collision.
+    Collision,
+    /// A policy step completed without a collision.
+    PolicyStep,
+    /// A perception move completed without a collision.
+    Perception,
+}
+
+impl RewardConfig {
+    /// SPEC §5's reward, r = rf × Σλ with no shaping term and no collision penalty: the
+    /// `paper` preset's training reward, the `ftnav` preset's for the fault-tolerant
+    /// policy, and the reward every evaluation scores with.
+    pub fn spec() -> Self {
         RewardConfig {
             v_min: 5,
             v_err: 20,
@@ -97,6 +121,18 @@ impl Default for RewardConfig {
             new_map_cell_reward: 0.0,
             distance_reward: 0.0,
             progress_reward: 0.0,
+        }
+    }
+
+    /// The `ftnav` preset's training reward for the simple policy: SPEC §5's, plus a
+    /// collision costs 400, each 10 cm cell of the 80 × 40 map first entered earns 1 and
+    /// each metre driven forwards 25 (docs/DECISIONS.md, "Training presets").
+    pub fn ftnav_simple() -> Self {
+        RewardConfig {
+            collision_penalty: 400.0,
+            new_map_cell_reward: 1.0,
+            distance_reward: 25.0,
+            ..RewardConfig::spec()
         }
     }
 }
@@ -156,6 +192,25 @@ impl RewardConfig {
             1.0
         } else {
             0.0
+        }
+    }
+
+    /// The reward of a move that ended as `end`, with `cmd` its command, `tally` the moves
+    /// of the policy step under way (this one included) and `at_end` the episode's
+    /// coverage and distance after it: −`collision_penalty` for a collision, the
+    /// [`RewardConfig::step_reward`] of a completed policy step, 0 for a perception move.
+    #[inline]
+    pub fn move_reward(
+        &self,
+        end: MoveEnd,
+        cmd: WheelCommand,
+        tally: &StepTally,
+        at_end: Progress,
+    ) -> f64 {
+        match end {
+            MoveEnd::Collision => -self.collision_penalty,
+            MoveEnd::PolicyStep => self.step_reward(cmd, tally, at_end),
+            MoveEnd::Perception => 0.0,
         }
     }
 
@@ -269,6 +324,26 @@ mod tests {
         t.add(cmd(20, 20), 4.0);
         assert_eq!(c.step_reward(cmd(20, 20), &t, at(3, 40)), 3.0);
         assert_eq!(c.step_reward(cmd(-20, 20), &t, at(3, 40)), 0.0);
+    }
+
+    #[test]
+    fn a_move_is_scored_by_how_it_ended() {
+        assert_eq!(RewardConfig::spec(), RewardConfig::default());
+        let c = RewardConfig::ftnav_simple();
+        let t = StepTally::begin(at(1, 0));
+        let end = Progress {
+            forward_distance: 0.5,
+            ..at(3, 7)
+        };
+        let score = |e| c.move_reward(e, cmd(20, 20), &t, end);
+        assert_eq!(score(MoveEnd::Collision), -400.0);
+        assert_eq!(score(MoveEnd::Perception), 0.0);
+        // Σλ 3, 7 new map cells, 0.5 m forwards × 25.
+        assert_eq!(score(MoveEnd::PolicyStep), 3.0 + 7.0 + 12.5);
+        assert_eq!(
+            RewardConfig::spec().move_reward(MoveEnd::Collision, cmd(20, 20), &t, end),
+            0.0
+        );
     }
 
     #[test]

@@ -9,7 +9,8 @@
 //! - **Reward** (SPEC §5): rf × Σλ, where rf is 1 iff the command drives forwards within
 //!   `v_err` of straight and above `v_min` on both wheels, and Σλ is the number of cells of
 //!   the 8 × 4 coverage grid visited so far (along the path). A step ending in a collision
-//!   earns nothing.
+//!   earns nothing. [`RewardConfig::move_reward`] computes every move's reward, the
+//!   optional shaping terms and collision penalty included.
 //! - **Episode end**: terminated on collision (the footprint touches a wall, tested exactly
 //!   along the swept path); truncated after [`EpisodeConfig::max_steps`] policy steps.
 //!
@@ -26,7 +27,7 @@ use crate::faults::{FaultSpec, FaultState, N_SENSORS};
 use crate::geom::Pose;
 use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
-use crate::reward::{Progress, StepTally};
+use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
 use crate::sensor::SensorRig;
@@ -146,8 +147,8 @@ pub struct Info {
 pub struct Step {
     /// Observation after the move.
     pub observation: Observation,
-    /// Reward of the step: 0 for perception moves, and for a move that ends in a
-    /// collision −`collision_penalty` (0 by default).
+    /// Reward of the step ([`RewardConfig::move_reward`]): 0 for perception moves, and for
+    /// a move that ends in a collision −`collision_penalty` (0 by default).
     pub reward: f64,
     /// The episode ended in a collision.
     pub terminated: bool,
@@ -526,17 +527,19 @@ impl Env {
         if policy_step {
             self.step += 1;
         }
-        let reward = if moved.collided {
-            -self.cfg.reward.collision_penalty
+        let end = if moved.collided {
+            MoveEnd::Collision
         } else if policy_step {
-            self.survived += 1;
-            let progress = self.progress();
-            let r = self.cfg.reward.step_reward(cmd, &self.tally, progress);
-            self.tally = StepTally::begin(progress);
-            r
+            MoveEnd::PolicyStep
         } else {
-            0.0
+            MoveEnd::Perception
         };
+        let at_end = self.progress();
+        let reward = self.cfg.reward.move_reward(end, cmd, &self.tally, at_end);
+        if end == MoveEnd::PolicyStep {
+            self.survived += 1;
+            self.tally = StepTally::begin(at_end);
+        }
         let (observation, info) = self.observe(
             [cmd.left, cmd.right],
             seconds,
