@@ -283,7 +283,8 @@ pub fn train(
     let pool = thread_pool(threads)?;
     trainer = run_generations(py, trainer, &pool, &out, checkpoint_every, on_generation)?;
     trainer = save_checkpoint(&out, trainer)?;
-    let file = PolicyFile::from_trainer(&trainer, env!("CARGO_PKG_VERSION"))
+    let file = trainer
+        .policy_file(env!("CARGO_PKG_VERSION"))
         .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
     let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
     write_atomic(&out.join("policy.json"), text.as_bytes())?;

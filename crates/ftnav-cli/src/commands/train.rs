@@ -52,7 +52,7 @@ fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
 
 /// The policy file of a finished (or stopped) run.
 pub fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
-    PolicyFile::from_trainer(trainer, env!("CARGO_PKG_VERSION"))
+    trainer.policy_file(env!("CARGO_PKG_VERSION"))
 }
 
 fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {

@@ -23,6 +23,10 @@ use std::sync::Arc;
 
 /// Size of the fused state.
 pub const STATE: usize = 16;
+
+/// The fault-tolerant policy's name (its architecture's, in results and on the command
+/// line).
+pub const FAULT_TOLERANT_NAME: &str = "fault-tolerant";
 /// Readings per perception phase (p_a).
 pub const READINGS: usize = 3;
 /// Values per reading given to the fusion network.
@@ -187,7 +191,7 @@ impl FaultTolerantPolicy {
 
 impl Policy for FaultTolerantPolicy {
     fn name(&self) -> &str {
-        super::file::Architecture::FaultTolerant.name()
+        FAULT_TOLERANT_NAME
     }
 
     fn step_seconds(&self) -> f64 {

@@ -1,11 +1,6 @@
 //! Policy files (`policy.json`): a learned policy's architecture, weights and provenance.
 
-use super::fault_tolerant::{
-    FaultTolerantPolicy, FUSION_LAYERS, MOVEMENT_LAYERS, PERCEPTION_LAYERS, READINGS,
-    READING_SCALES, STATE,
-};
-use super::mlp::MlpShape;
-use super::simple::{SimplePolicy, SIMPLE_INPUT_SCALES, SIMPLE_LAYERS};
+pub use super::architecture::Architecture;
 use super::Policy;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -18,60 +13,6 @@ pub const POLICY_FORMAT_VERSION: u32 = 1;
 
 /// Largest policy file read (bytes): 16 MiB (the shipped ones are under 100 kB).
 pub const MAX_POLICY_BYTES: u64 = 16 << 20;
-
-/// Which network a policy file holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Architecture {
-    /// [`SimplePolicy`]: 8 → 32 → 16 → 16 → 2.
-    Simple,
-    /// [`FaultTolerantPolicy`]: fusion, perception and movement networks.
-    FaultTolerant,
-}
-
-impl Architecture {
-    /// Number of parameters of the architecture.
-    pub fn parameter_count(self) -> usize {
-        match self {
-            Architecture::Simple => SimplePolicy::parameter_count(),
-            Architecture::FaultTolerant => FaultTolerantPolicy::parameter_count(),
-        }
-    }
-
-    /// The networks of the architecture, in the order of their parameters, each with the
-    /// reference magnitudes of its inputs.
-    pub fn networks(self) -> Vec<(MlpShape, Vec<f64>)> {
-        match self {
-            Architecture::Simple => {
-                vec![(MlpShape::new(&SIMPLE_LAYERS), SIMPLE_INPUT_SCALES.to_vec())]
-            }
-            Architecture::FaultTolerant => vec![
-                (
-                    MlpShape::new(&FUSION_LAYERS),
-                    READING_SCALES.repeat(READINGS),
-                ),
-                (MlpShape::new(&PERCEPTION_LAYERS), vec![1.0; STATE]),
-                (MlpShape::new(&MOVEMENT_LAYERS), vec![1.0; STATE]),
-            ],
-        }
-    }
-
-    /// The name used on the command line and in results.
-    pub fn name(self) -> &'static str {
-        match self {
-            Architecture::Simple => "simple",
-            Architecture::FaultTolerant => "fault-tolerant",
-        }
-    }
-
-    /// A policy of this architecture with the given weights.
-    pub fn build(self, weights: &[f64]) -> Box<dyn Policy> {
-        match self {
-            Architecture::Simple => Box::new(SimplePolicy::new(weights.into())),
-            Architecture::FaultTolerant => Box::new(FaultTolerantPolicy::new(weights.into())),
-        }
-    }
-}
 
 /// The contents of a policy file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -142,25 +83,6 @@ pub enum PolicyFileError {
 }
 
 impl PolicyFile {
-    /// The policy file of a finished (or stopped) training run: its chosen solution with
-    /// the run's settings, tagged with `ftnav_version`. `None` before a solution is chosen.
-    pub fn from_trainer(trainer: &crate::train::Trainer, ftnav_version: &str) -> Option<Self> {
-        let chosen = trainer.chosen()?;
-        let cfg = trainer.config();
-        Some(PolicyFile {
-            format: POLICY_FORMAT.into(),
-            format_version: POLICY_FORMAT_VERSION,
-            ftnav_version: ftnav_version.into(),
-            architecture: cfg.architecture,
-            parameter_count: chosen.weights.len(),
-            weights: chosen.weights.clone(),
-            seed: cfg.seed,
-            generation: trainer.generation(),
-            score: chosen.score,
-            config: serde_json::json!({ "train": cfg, "sim": trainer.sim() }),
-        })
-    }
-
     /// Parses and checks a policy file's text; `path` names it in errors.
     pub fn from_json(text: &str, path: &str) -> Result<Self, PolicyFileError> {
         let value: serde_json::Value =

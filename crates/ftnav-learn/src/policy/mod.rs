@@ -5,6 +5,7 @@
 //! move per step (the fault-tolerant policy's perception moves) overrides
 //! [`Policy::run_step`], which drives the environment for one whole policy step.
 
+pub mod architecture;
 pub mod braitenberg;
 pub mod fault_tolerant;
 pub mod file;

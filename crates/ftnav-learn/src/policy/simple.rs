@@ -14,6 +14,9 @@ use std::sync::Arc;
 /// Layer widths of the simple policy.
 pub const SIMPLE_LAYERS: [usize; 5] = [8, 32, 16, 16, 2];
 
+/// The simple policy's name (its architecture's, in results and on the command line).
+pub const SIMPLE_NAME: &str = "simple";
+
 /// Largest wheel command, motor units.
 pub const MAX_COMMAND: f64 = 50.0;
 
@@ -89,7 +92,7 @@ impl SimplePolicy {
 
 impl Policy for SimplePolicy {
     fn name(&self) -> &str {
-        super::file::Architecture::Simple.name()
+        SIMPLE_NAME
     }
 
     fn step_seconds(&self) -> f64 {

@@ -6,7 +6,7 @@ use super::{
 };
 use crate::cmaes::{Cmaes, CmaesOptions};
 use crate::imitation::{clone_demonstrator, clone_reactive};
-use crate::policy::file::Architecture;
+use crate::policy::file::{Architecture, PolicyFile, POLICY_FORMAT, POLICY_FORMAT_VERSION};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::rng::derive_seed;
 use std::sync::Arc;
@@ -101,6 +101,25 @@ impl Trainer {
     /// The chosen solution (after the main phase has ended).
     pub fn chosen(&self) -> Option<&Candidate> {
         self.chosen.as_ref()
+    }
+
+    /// The policy file of the run (finished or stopped): its chosen solution with the
+    /// run's settings, tagged with `ftnav_version`. `None` before a solution is chosen.
+    pub fn policy_file(&self, ftnav_version: &str) -> Option<PolicyFile> {
+        let chosen = self.chosen()?;
+        let cfg = self.config();
+        Some(PolicyFile {
+            format: POLICY_FORMAT.into(),
+            format_version: POLICY_FORMAT_VERSION,
+            ftnav_version: ftnav_version.into(),
+            architecture: cfg.architecture,
+            parameter_count: chosen.weights.len(),
+            weights: chosen.weights.clone(),
+            seed: cfg.seed,
+            generation: self.generation(),
+            score: chosen.score,
+            config: serde_json::json!({ "train": cfg, "sim": self.sim() }),
+        })
     }
 
     /// Whether the run is finished.
