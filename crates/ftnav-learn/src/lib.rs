@@ -12,6 +12,7 @@
 //! | [`train`] | CMA-ES training of the learned policies, with checkpoints |
 //! | [`checkpoint`] | checkpoint files: writing, and reading back through a fresh run's validation |
 //! | [`preset`] | the training presets: the paper's configuration and ftnav's |
+//! | [`run`] | runs assembled in one place: a training run or an evaluation as data (preset, overrides, start or resume, worlds), built by one function each |
 
 pub mod checkpoint;
 pub mod cmaes;
@@ -20,4 +21,5 @@ pub mod history;
 pub mod imitation;
 pub mod policy;
 pub mod preset;
+pub mod run;
 pub mod train;
