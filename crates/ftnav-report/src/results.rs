@@ -4,6 +4,8 @@
 
 use crate::stats::{histogram, mean, median, summarize, wilson_interval};
 use ftnav_learn::eval::{DetectionSummary, EpisodeRecord, EvalProtocol, EvalWorld, ScenarioResult};
+use ftnav_learn::policy::Policy;
+use ftnav_learn::run::Evaluation;
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
@@ -59,7 +61,7 @@ pub struct Timing {
 pub struct EvalResultsFile<'a> {
     ftnav_version: &'static str,
     command_line: Vec<String>,
-    seeds: &'a EvalSeeds,
+    seeds: EvalSeeds,
     config: EvalConfigRecord<'a>,
     results: Vec<ResultEntry>,
     held_out_results: Vec<ResultEntry>,
@@ -77,19 +79,25 @@ impl<'a> EvalResultsFile<'a> {
         &self.held_out_results
     }
 
-    /// The file of an evaluation with results `test` (the test maze) and `held_out`.
+    /// The file of `evaluation` run with `policies`, with results `test` (the test maze)
+    /// and `held_out`.
     pub fn new(
         command_line: Vec<String>,
-        seeds: &'a EvalSeeds,
-        config: EvalConfigRecord<'a>,
+        evaluation: &'a Evaluation,
+        policies: &'a [Box<dyn Policy>],
         (test, held_out): (&[ScenarioResult], &[ScenarioResult]),
         timing: Timing,
     ) -> Self {
         EvalResultsFile {
             ftnav_version: env!("CARGO_PKG_VERSION"),
             command_line,
-            seeds,
-            config,
+            seeds: EvalSeeds::new(evaluation.protocol.seed, &evaluation.worlds),
+            config: EvalConfigRecord {
+                sim: &evaluation.sim,
+                protocol: &evaluation.protocol,
+                policies: policies.iter().map(|p| p.name()).collect(),
+                faults: evaluation.scenarios.iter().collect(),
+            },
             results: test.iter().map(summarize_scenario).collect(),
             held_out_results: held_out.iter().map(summarize_scenario).collect(),
             timing,

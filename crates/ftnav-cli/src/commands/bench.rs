@@ -1,11 +1,12 @@
 //! `ftnav bench`: the simulator's speed on the reference workload.
 
-use super::{check_runnable, load_sim_config, thread_pool};
+use super::{check_runnable, config_overrides, run_error, thread_pool};
 use crate::cli::{BenchArgs, BenchSection};
 use crate::error::{CliError, CliResult};
 use ftnav_learn::cmaes::{seconds_per_generation, Mode};
 use ftnav_learn::policy::file::Architecture;
-use ftnav_learn::train::{TrainConfig, Trainer};
+use ftnav_learn::preset::Preset;
+use ftnav_learn::run::{SimOverrides, TrainOverrides, TrainSpec, TrainStart};
 use ftnav_sim::env::Env;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::workload::{run_reference_episodes, WorkloadTotals};
@@ -72,15 +73,29 @@ struct OptimizerTimes {
 }
 
 /// Mean seconds per generation of the first `generations` generations of a paper-setting
-/// run. Early generations collide sooner than trained ones, so this is a lower bound for
-/// a late generation; `ftnav train` reports the real time per generation in training.csv.
-fn generation_seconds(arch: Architecture, sim: &SimConfig, generations: u64) -> CliResult<f64> {
-    let cfg = TrainConfig {
-        generations: generations + 1,
-        fine_tune_generations: 0,
-        ..TrainConfig::paper(arch)
+/// run, in the simulator benchmarked (`sim`: the `paper` preset's, with `--config` over it
+/// and `sim`'s ξ). Early generations collide sooner than trained ones, so this is a lower
+/// bound for a late generation; `ftnav train` reports the real time per generation in
+/// training.csv.
+fn generation_seconds(
+    arch: Architecture,
+    config: &SimOverrides,
+    sim: &SimConfig,
+    generations: u64,
+) -> CliResult<f64> {
+    let spec = TrainSpec {
+        train: TrainOverrides {
+            generations: Some(generations + 1),
+            fine_tune_generations: Some(0),
+            ..TrainOverrides::default()
+        },
+        sim: SimOverrides {
+            xi: Some(sim.detection.xi),
+            ..config.clone()
+        },
+        ..TrainSpec::new(Preset::Paper, arch)
     };
-    let mut trainer = Trainer::new(cfg, sim.clone()).map_err(|e| CliError::Failure(e.into()))?;
+    let mut trainer = TrainStart::New(spec).trainer().map_err(run_error)?;
     let t = Instant::now();
     for _ in 0..generations {
         trainer.step().map_err(|e| CliError::Failure(e.into()))?;
@@ -105,7 +120,8 @@ fn measure(
 
 /// Runs the benchmark.
 pub fn run(args: &BenchArgs) -> CliResult {
-    let cfg = load_sim_config(args.config.as_deref())?;
+    let config = config_overrides(args.config.as_deref());
+    let cfg = config.over(SimConfig::default()).map_err(run_error)?;
     check_runnable(&cfg)?;
     let pool = thread_pool(args.threads)?;
     let mut report = BenchReport {
@@ -119,8 +135,8 @@ pub fn run(args: &BenchArgs) -> CliResult {
         let generations = 20;
         let (simple, ft) = pool.install(|| -> CliResult<(f64, f64)> {
             Ok((
-                generation_seconds(Architecture::Simple, &cfg, generations)?,
-                generation_seconds(Architecture::FaultTolerant, &cfg, generations)?,
+                generation_seconds(Architecture::Simple, &config, &cfg, generations)?,
+                generation_seconds(Architecture::FaultTolerant, &config, &cfg, generations)?,
             ))
         })?;
         report.training = Some(TrainingReport {

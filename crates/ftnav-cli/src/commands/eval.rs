@@ -1,22 +1,20 @@
 //! `ftnav eval`: the paper's evaluation protocol.
 
 use super::policies::resolve_policies;
-use super::{check_runnable, load_sim_config, prepare_out_dir, thread_pool};
+use super::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use crate::cli::EvalArgs;
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, json_bytes, write_files_atomic};
 use crate::progress;
-use ftnav_learn::eval::{evaluate_all, EvalProtocol, EvalWorld, ScenarioResult, Trajectory};
+use ftnav_learn::eval::{EvalProtocol, ScenarioResult, Trajectory};
 use ftnav_learn::policy::Policy;
+use ftnav_learn::run::{EvalSpec, Evaluation, SimOverrides};
 use ftnav_report::replay::{self, ReplayData};
-use ftnav_report::results::{
-    episodes_csv, EvalConfigRecord, EvalResultsFile, EvalSeeds, ResultEntry, Timing,
-};
+use ftnav_report::results::{episodes_csv, EvalResultsFile, ResultEntry, Timing};
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use serde::Serialize;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// Parses `--faults`.
@@ -39,46 +37,24 @@ struct TrajectoryGroup<'a> {
     trajectories: &'a [Trajectory],
 }
 
-/// Builds the evaluation mazes: the test maze, then the held-out ones.
-pub fn eval_worlds(sim: &SimConfig, maze_seed: u64, held_out: u32) -> CliResult<Vec<EvalWorld>> {
-    (0..=u64::from(held_out))
-        .map(|k| {
-            let seed = maze_seed.wrapping_add(k);
-            let world = sim
-                .world
-                .build(&sim.maze, seed)
-                .map_err(|e| input(format!("--config: {e}")))?;
-            Ok(EvalWorld {
-                seed,
-                world: Arc::new(world),
-            })
-        })
-        .collect()
-}
-
-/// Runs every (policy, scenario) on `worlds[..1]` and, separately, on the held-out rest.
+/// Runs `evaluation` with `policies`, with a progress bar: the results in the test maze
+/// and, separately, in the held-out mazes.
 pub fn run_protocol(
     policies: &[Box<dyn Policy>],
-    scenarios: &[FaultScenario],
-    sim: &SimConfig,
-    protocol: &EvalProtocol,
-    worlds: &[EvalWorld],
+    evaluation: &Evaluation,
     quiet: bool,
 ) -> CliResult<(Vec<ScenarioResult>, Vec<ScenarioResult>)> {
-    let total =
-        (policies.len() * scenarios.len() * worlds.len()) as u64 * u64::from(protocol.episodes);
-    let bar = progress::bar(total, "evaluating", quiet);
+    let bar = progress::bar(evaluation.episodes(policies.len()), "evaluating", quiet);
     let tick = || bar.inc(1);
-    let (test, held) = evaluate_all(
-        policies,
-        scenarios,
-        sim,
-        protocol,
-        worlds,
-        &mut |policy, scenario| bar.set_message(format!("{} / {}", policy.name(), scenario.name)),
-        &tick,
-    )
-    .map_err(|e| CliError::Failure(e.into()))?;
+    let (test, held) = evaluation
+        .run(
+            policies,
+            &mut |policy, scenario| {
+                bar.set_message(format!("{} / {}", policy.name(), scenario.name))
+            },
+            &tick,
+        )
+        .map_err(|e| CliError::Failure(e.into()))?;
     bar.finish_and_clear();
     Ok((test, held))
 }
@@ -137,43 +113,40 @@ fn check_eval_memory(
 /// Runs `ftnav eval`.
 pub fn run(args: &EvalArgs) -> CliResult {
     let policies = resolve_policies(&args.policy)?;
-    let scenarios = parse_faults(&args.faults)?;
-    let mut sim = load_sim_config(args.config.as_deref())?;
-    if let Some(xi) = args.xi.as_deref().and_then(XiMode::parse) {
-        sim.detection.xi = xi;
-    }
-    check_runnable(&sim)?;
-    let protocol = EvalProtocol {
-        episodes: args.episodes,
-        seed: args.seed,
-        ..EvalProtocol::default()
-    };
+    let spec = EvalSpec::new(
+        SimOverrides {
+            xi: args.xi.as_deref().and_then(XiMode::parse),
+            ..config_overrides(args.config.as_deref())
+        },
+        parse_faults(&args.faults)?,
+        EvalProtocol {
+            episodes: args.episodes,
+            seed: args.seed,
+            ..EvalProtocol::default()
+        },
+        args.maze_seed,
+        args.held_out,
+    );
+    let evaluation = spec.build().map_err(run_error)?;
+    let (sim, worlds) = (&evaluation.sim, &evaluation.worlds);
     check_eval_memory(
-        &sim,
-        &protocol,
+        sim,
+        &evaluation.protocol,
         policies.len(),
-        scenarios.len(),
+        evaluation.scenarios.len(),
         args.held_out,
     )?;
     prepare_out_dir(&args.out)?;
     check_output_names(&args.out, &OUTPUT_NAMES)?;
     let pool = thread_pool(args.threads)?;
-    let worlds = eval_worlds(&sim, args.maze_seed, args.held_out)?;
     let started = Instant::now();
-    let (test, held) =
-        pool.install(|| run_protocol(&policies, &scenarios, &sim, &protocol, &worlds, args.quiet))?;
+    let (test, held) = pool.install(|| run_protocol(&policies, &evaluation, args.quiet))?;
     let seconds = started.elapsed().as_secs_f64();
 
-    let seeds = EvalSeeds::new(args.seed, &worlds);
     let file = EvalResultsFile::new(
         std::env::args().collect(),
-        &seeds,
-        EvalConfigRecord {
-            sim: &sim,
-            protocol: &protocol,
-            policies: policies.iter().map(|p| p.name()).collect(),
-            faults: scenarios.iter().collect(),
-        },
+        &evaluation,
+        &policies,
         (&test, &held),
         Timing {
             seconds,
@@ -193,7 +166,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
     // All four or none: a failure leaves the folder as it was.
     let trajectories = json_bytes(&trajectories)?;
     let results = json_bytes(&file)?;
-    let replay = ReplayData::from_results(&sim, &worlds[0], &test).to_json();
+    let replay = ReplayData::from_results(sim, &worlds[0], &test).to_json();
     write_files_atomic(
         &args.out,
         &[

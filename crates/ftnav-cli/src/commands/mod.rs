@@ -9,7 +9,8 @@ pub mod reproduce;
 pub mod train;
 
 use crate::cli::{Cli, Command};
-use crate::error::{input, CliResult};
+use crate::error::{input, CliError, CliResult};
+use ftnav_learn::run::{ConfigSource, RunError, SimOverrides};
 use ftnav_sim::env::SimConfig;
 use std::path::Path;
 
@@ -25,21 +26,25 @@ pub fn run(cli: Cli) -> CliResult {
     }
 }
 
-/// Loads the simulator configuration from `--config FILE`, or the paper's defaults.
-pub fn load_sim_config(path: Option<&Path>) -> CliResult<SimConfig> {
-    match path {
-        None => Ok(SimConfig::default()),
-        Some(p) => SimConfig::from_toml_file(p).map_err(|e| input(format!("--config: {e}"))),
+/// A run that cannot be assembled: bad input, named after the flag it came from.
+pub fn run_error(e: RunError) -> CliError {
+    match e {
+        RunError::Config(_) | RunError::Json(_) | RunError::Env(_) => {
+            input(format!("--config: {e}"))
+        }
+        RunError::Train(_) => input(e.to_string()),
+        RunError::ReadCheckpoint { .. } | RunError::Checkpoint { .. } => {
+            input(format!("--resume: {e}"))
+        }
+        RunError::OtherSettings { .. } => input(format!("{e}; remove it or choose another --out")),
     }
 }
 
-/// The simulator configuration: `base`, with the `--config` file read over it.
-pub fn load_sim_config_over(path: Option<&Path>, base: SimConfig) -> CliResult<SimConfig> {
-    match path {
-        None => Ok(base),
-        Some(p) => {
-            SimConfig::from_toml_file_over(p, &base).map_err(|e| input(format!("--config: {e}")))
-        }
+/// The `--config FILE` overrides, none without the flag.
+pub fn config_overrides(path: Option<&Path>) -> SimOverrides {
+    SimOverrides {
+        config: path.map(|p| ConfigSource::TomlFile(p.to_path_buf())),
+        ..SimOverrides::default()
     }
 }
 

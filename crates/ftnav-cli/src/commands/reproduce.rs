@@ -8,16 +8,13 @@ use super::{prepare_out_dir, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{write_atomic, write_json};
-use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
-use ftnav_learn::policy::file::Architecture;
+use ftnav_learn::eval::ScenarioResult;
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
-use ftnav_learn::train::TrainConfig;
+use ftnav_learn::run::{Evaluation, TrainSpec};
 use ftnav_report::experiment::{self, Host, Learned, Study};
 use ftnav_report::replay::{self, ReplayData};
 use ftnav_report::report::write_report;
-use ftnav_sim::env::SimConfig;
-use ftnav_sim::faults::FaultScenario;
 
 /// This binary as the experiment's host.
 struct Cli<'a> {
@@ -28,13 +25,8 @@ struct Cli<'a> {
 impl Host for Cli<'_> {
     type Error = CliError;
 
-    fn learned(
-        &mut self,
-        preset: Preset,
-        arch: Architecture,
-        train: &TrainConfig,
-        sim: &SimConfig,
-    ) -> CliResult<Learned> {
+    fn learned(&mut self, spec: &TrainSpec) -> CliResult<Learned> {
+        let (preset, arch) = (spec.preset, spec.architecture);
         let name = preset.policy_name(arch);
         if self.args.pretrained {
             return shipped_learned(name);
@@ -45,7 +37,7 @@ impl Host for Cli<'_> {
             .join("train")
             .join(preset.name())
             .join(arch.name());
-        let (file, history) = train_in_dir(&dir, train, sim, name, &self.pool, self.args.quiet)?;
+        let (file, history) = train_in_dir(&dir, spec, name, &self.pool, self.args.quiet)?;
         let source = format!("trained in {}", dir.display());
         Ok(Learned {
             file,
@@ -57,14 +49,11 @@ impl Host for Cli<'_> {
     fn evaluate(
         &mut self,
         policies: &[Box<dyn Policy>],
-        scenarios: &[FaultScenario],
-        sim: &SimConfig,
-        protocol: &EvalProtocol,
-        worlds: &[EvalWorld],
+        evaluation: &Evaluation,
     ) -> CliResult<(Vec<ScenarioResult>, Vec<ScenarioResult>)> {
         let quiet = self.args.quiet;
         self.pool
-            .install(|| run_protocol(policies, scenarios, sim, protocol, worlds, quiet))
+            .install(|| run_protocol(policies, evaluation, quiet))
     }
 
     fn threads(&self) -> usize {

@@ -1,36 +1,35 @@
 //! `ftnav train`: CMA-ES training with checkpoints and resume.
 
 use super::eval::parse_faults;
-use super::{load_sim_config_over, prepare_out_dir, thread_pool};
+use super::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use crate::cli::{
     ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, StartArg, TrainArgs,
 };
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, write_files_atomic, write_json};
 use crate::progress;
-use ftnav_learn::checkpoint;
 use ftnav_learn::cmaes::Mode;
 use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
-use ftnav_learn::train::{FaultSampling, SearchScaling, SearchStart, Trainer, Warmup};
+use ftnav_learn::run::{
+    checkpoint_files, ScalingKind, SimOverrides, TrainOverrides, TrainSpec, TrainStart,
+    CHECKPOINT_FILE, HISTORY_FILE, POLICY_FILE,
+};
+use ftnav_learn::train::{FaultSampling, SearchStart, Trainer, Warmup};
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::faults::WeightedScenario;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// The files a run writes into its folder.
-const OUTPUT_NAMES: [&str; 3] = ["checkpoint.json", "training.csv", "policy.json"];
+const OUTPUT_NAMES: [&str; 3] = [CHECKPOINT_FILE, HISTORY_FILE, POLICY_FILE];
 
-fn checkpoint_path(dir: &Path) -> PathBuf {
-    dir.join(OUTPUT_NAMES[0])
-}
-
-fn load_checkpoint(dir: &Path) -> CliResult<Trainer> {
-    let path = checkpoint_path(dir);
-    let text = ftnav_sim::files::read_input(&path, checkpoint::MAX_CHECKPOINT_BYTES)
-        .map_err(|e| input(format!("--resume: cannot read {}: {e}", path.display())))?;
-    let trainer = checkpoint::from_json(&text)
-        .map_err(|e| input(format!("--resume: {}: {e}", path.display())))?;
+/// The run checkpointed in `dir` (`--resume DIR`).
+fn resume(dir: &Path) -> CliResult<Trainer> {
+    let trainer = TrainStart::Resume(dir.to_path_buf())
+        .trainer()
+        .map_err(run_error)?;
     check_output_names(dir, &OUTPUT_NAMES).map_err(|e| match e {
         CliError::Input(m) => input(m.replacen("--out", "--resume", 1)),
         other => other,
@@ -40,13 +39,10 @@ fn load_checkpoint(dir: &Path) -> CliResult<Trainer> {
 
 /// Writes the checkpoint and `training.csv` together (both or neither).
 fn save_checkpoint(dir: &Path, trainer: Trainer) -> CliResult<Trainer> {
-    let text = checkpoint::to_json(&trainer, env!("CARGO_PKG_VERSION"))
-        .map_err(|e| CliError::Failure(e.into()))?;
-    let csv = trainer.training_csv();
-    write_files_atomic(
-        dir,
-        &[(OUTPUT_NAMES[0], &text), (OUTPUT_NAMES[1], csv.as_bytes())],
-    )?;
+    let [(checkpoint, text), (history, csv)] =
+        checkpoint_files(&trainer, env!("CARGO_PKG_VERSION"))
+            .map_err(|e| CliError::Failure(e.into()))?;
+    write_files_atomic(dir, &[(checkpoint, &text), (history, &csv)])?;
     Ok(trainer)
 }
 
@@ -55,8 +51,10 @@ pub fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
     trainer.policy_file(env!("CARGO_PKG_VERSION"))
 }
 
-fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
-    let arch = match args.policy {
+/// The run the flags describe: `--preset`'s settings for `--policy`, with the other flags
+/// and `--config` over them.
+fn train_spec(args: &TrainArgs) -> CliResult<TrainSpec> {
+    let architecture = match args.policy {
         Some(ArchitectureArg::Simple) => Architecture::Simple,
         Some(ArchitectureArg::FaultTolerant) => Architecture::FaultTolerant,
         None => {
@@ -67,84 +65,63 @@ fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
             )))
         }
     };
-    let preset = args.preset.preset();
-    let mut sim = load_sim_config_over(args.config.as_deref(), preset.sim_config(arch))?;
-    if let Some(xi) = args
-        .xi
-        .as_deref()
-        .and_then(ftnav_sim::detect::XiMode::parse)
-    {
-        sim.detection.xi = xi;
-    }
-    let mut cfg = preset.train_config(arch);
-    cfg.seed = args.seed;
-    if let Some(n) = args.generations {
-        cfg.generations = n;
-    }
-    if let Some(n) = args.fine_tune {
-        cfg.fine_tune_generations = n;
-    }
-    if let Some(o) = args.optimizer {
-        cfg.optimizer = match o {
-            OptimizerArg::Sep => Mode::Separable,
-            OptimizerArg::Full => Mode::Full,
-        };
-    }
-    let gain = args.search_gain.unwrap_or(match cfg.search_scaling {
-        SearchScaling::FanIn { gain } => gain,
-        SearchScaling::Uniform => 2.0,
-    });
-    cfg.search_scaling = match args.search_scaling {
-        Some(SearchScalingArg::Uniform) => SearchScaling::Uniform,
-        Some(SearchScalingArg::FanIn) => SearchScaling::FanIn { gain },
-        None => match cfg.search_scaling {
-            SearchScaling::FanIn { .. } => SearchScaling::FanIn { gain },
-            uniform => uniform,
-        },
-    };
-    if args.independent_sampling {
-        cfg.mirrored_sampling = false;
-    }
     let uniform = |list: &str| -> CliResult<Vec<WeightedScenario>> {
         Ok(WeightedScenario::uniform(parse_faults(list)?))
     };
-    if let Some(list) = &args.faults {
-        cfg.faults = uniform(list)?;
-    }
-    if let Some(sampling) = args.fault_sampling {
-        cfg.fault_sampling = match sampling {
-            FaultSamplingArg::Independent => FaultSampling::Independent,
-            FaultSamplingArg::Stratified => FaultSampling::Stratified,
-        };
-    }
-    if let Some(generations) = args.warmup {
-        cfg.warmup = Some(Warmup {
+    let warmup = |generations| -> CliResult<Warmup> {
+        Ok(Warmup {
             generations,
             faults: uniform(args.warmup_faults.as_deref().unwrap_or("none"))?,
-        });
-    }
-    if let Some(start) = args.start {
-        cfg.start = match start {
+        })
+    };
+    let train = TrainOverrides {
+        seed: Some(args.seed),
+        generations: args.generations,
+        fine_tune_generations: args.fine_tune,
+        optimizer: args.optimizer.map(|o| match o {
+            OptimizerArg::Sep => Mode::Separable,
+            OptimizerArg::Full => Mode::Full,
+        }),
+        search_scaling: args.search_scaling.map(|s| match s {
+            SearchScalingArg::Uniform => ScalingKind::Uniform,
+            SearchScalingArg::FanIn => ScalingKind::FanIn,
+        }),
+        search_gain: args.search_gain,
+        mirrored_sampling: args.independent_sampling.then_some(false),
+        faults: args.faults.as_deref().map(uniform).transpose()?,
+        fault_sampling: args.fault_sampling.map(|s| match s {
+            FaultSamplingArg::Independent => FaultSampling::Independent,
+            FaultSamplingArg::Stratified => FaultSampling::Stratified,
+        }),
+        warmup: args.warmup.map(warmup).transpose()?,
+        start: args.start.map(|s| match s {
             StartArg::Origin => SearchStart::Origin,
             StartArg::Imitation => SearchStart::Imitation(ImitationConfig::default()),
-        };
-    }
-    if let Some(n) = args.restarts {
-        cfg.restarts = n;
-    }
-    if let Some(n) = args.episodes_per_candidate {
-        cfg.episodes_per_candidate = n as usize;
-    }
-    if let Some(n) = args.population {
-        cfg.population = n as usize;
-    }
-    if let Some(s) = args.sigma {
-        cfg.sigma = s;
-    }
-    if let Some(s) = args.fine_tune_sigma {
-        cfg.fine_tune_sigma = s;
-    }
-    let trainer = Trainer::new(cfg, sim).map_err(|e| input(e.to_string()))?;
+        }),
+        restarts: args.restarts,
+        episodes_per_candidate: args.episodes_per_candidate.map(|n| n as usize),
+        population: args.population.map(|n| n as usize),
+        sigma: args.sigma,
+        fine_tune_sigma: args.fine_tune_sigma,
+        ..TrainOverrides::default()
+    };
+    let sim = SimOverrides {
+        xi: args.xi.as_deref().and_then(XiMode::parse),
+        ..config_overrides(args.config.as_deref())
+    };
+    Ok(TrainSpec {
+        preset: args.preset.preset(),
+        architecture,
+        train,
+        sim,
+    })
+}
+
+/// A new run of the flags' settings, its output folder `out` checked.
+fn new_trainer(args: &TrainArgs, out: &Path) -> CliResult<Trainer> {
+    let trainer = TrainStart::New(train_spec(args)?)
+        .trainer()
+        .map_err(run_error)?;
     prepare_out_dir(out)?;
     check_output_names(out, &OUTPUT_NAMES)?;
     Ok(trainer)
@@ -221,22 +198,10 @@ pub fn drive(
     Ok((trainer, outcome))
 }
 
-/// Starts a run from a checkpoint in `dir` if there is one, else with `fresh`.
-pub fn resume_or_start(
-    dir: &Path,
-    fresh: impl FnOnce() -> CliResult<Trainer>,
-) -> CliResult<Trainer> {
-    if checkpoint_path(dir).exists() {
-        load_checkpoint(dir)
-    } else {
-        fresh()
-    }
-}
-
 /// Runs `ftnav train`.
 pub fn run(args: &TrainArgs) -> CliResult {
     let (dir, trainer) = match &args.resume {
-        Some(dir) => (dir.clone(), load_checkpoint(dir)?),
+        Some(dir) => (dir.clone(), resume(dir)?),
         None => {
             let out = args
                 .out
@@ -279,7 +244,7 @@ pub fn run(args: &TrainArgs) -> CliResult {
                     "trained {} policy: validation mean return {chosen:.2} after {} generations; wrote {}",
                     trainer.config().architecture.name(),
                     trainer.generation(),
-                    dir.join("policy.json").display()
+                    dir.join(POLICY_FILE).display()
                 );
             }
             Ok(())
@@ -287,27 +252,23 @@ pub fn run(args: &TrainArgs) -> CliResult {
     }
 }
 
-/// Trains (or resumes, or reuses) one policy of a study in `dir`, with checkpoints and a
-/// progress bar labelled `name`: its file and its history.
+/// Trains (or resumes, or reuses) the run `spec` of a study in `dir`, with checkpoints and
+/// a progress bar labelled `name`: its file and its history.
 pub fn train_in_dir(
     dir: &Path,
-    cfg: &ftnav_learn::train::TrainConfig,
-    sim: &ftnav_sim::env::SimConfig,
+    spec: &TrainSpec,
     name: &str,
     pool: &rayon::ThreadPool,
     quiet: bool,
 ) -> CliResult<(PolicyFile, Vec<ftnav_learn::train::GenerationRecord>)> {
     std::fs::create_dir_all(dir)
         .map_err(|e| input(format!("--out: cannot create {}: {e}", dir.display())))?;
-    let trainer = resume_or_start(dir, || {
-        Trainer::new(cfg.clone(), sim.clone()).map_err(|e| input(e.to_string()))
-    })?;
-    if trainer.config() != cfg || trainer.sim() != sim {
-        return Err(input(format!(
-            "{} holds a run with other settings; remove it or choose another --out",
-            dir.display()
-        )));
-    }
+    let start = TrainStart::ResumeOrNew {
+        dir: dir.to_path_buf(),
+        spec: spec.clone(),
+    };
+    let trainer = start.trainer().map_err(run_error)?;
+    check_output_names(dir, &OUTPUT_NAMES)?;
     let (trainer, outcome) = drive(trainer, dir, pool, 25, None, name, quiet)?;
     if outcome == DriveOutcome::Interrupted {
         eprintln!("interrupted; run the same command again to continue");

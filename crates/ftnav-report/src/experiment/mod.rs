@@ -16,13 +16,11 @@ use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::{BuiltIn, Named, Policy};
 use ftnav_learn::preset::Preset;
-use ftnav_learn::train::{GenerationRecord, TrainConfig};
+use ftnav_learn::run::{EvalSpec, Evaluation, RunError, SimOverrides, TrainSpec};
+use ftnav_learn::train::GenerationRecord;
 use ftnav_sim::detect::XiMode;
-use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, Mask};
 use ftnav_sim::reward::RewardConfig;
-use ftnav_sim::world::arena::MapError;
-use std::sync::Arc;
 use std::time::Instant;
 pub use study::Study;
 use study::{NOISE_LEVELS, TRANSFER_ARENAS, TRANSFER_MASK};
@@ -60,13 +58,13 @@ impl PolicyKey {
 /// Errors of the experiment itself (the host's own errors pass through [`Host::Error`]).
 #[derive(Debug, Error)]
 pub enum ExperimentError {
-    /// A world of the study could not be built.
+    /// An evaluation of the study could not be built (its simulator or its worlds).
     #[error("cannot build the {which}: {source}")]
-    World {
-        /// Which world.
+    Build {
+        /// Which evaluation.
         which: String,
         /// Why.
-        source: MapError,
+        source: RunError,
     },
 }
 
@@ -87,24 +85,17 @@ pub trait Host {
     /// The host's error; the experiment's own errors convert into it.
     type Error: From<ExperimentError>;
 
-    /// The learned policy of `preset` and `arch`: trained with `train` in `sim`, or shipped.
-    fn learned(
-        &mut self,
-        preset: Preset,
-        arch: Architecture,
-        train: &TrainConfig,
-        sim: &SimConfig,
-    ) -> Result<Learned, Self::Error>;
+    /// The learned policy of the run `spec` (its preset and architecture): trained, or
+    /// shipped.
+    fn learned(&mut self, spec: &TrainSpec) -> Result<Learned, Self::Error>;
 
-    /// Evaluates every (policy, scenario) in `worlds[0]` and, separately, in the rest,
-    /// in (policy, scenario) order.
+    /// Runs `evaluation` with `policies` ([`Evaluation::run`]): every (policy, scenario)
+    /// in the test maze and, separately, in the held-out mazes, in (policy, scenario)
+    /// order.
     fn evaluate(
         &mut self,
         policies: &[Box<dyn Policy>],
-        scenarios: &[FaultScenario],
-        sim: &SimConfig,
-        protocol: &EvalProtocol,
-        worlds: &[EvalWorld],
+        evaluation: &Evaluation,
     ) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), Self::Error>;
 
     /// Threads evaluation and training run on.
@@ -181,17 +172,22 @@ pub struct Reproduction {
     pub transfer_step_seconds: f64,
 }
 
-/// Evaluates every (policy, scenario) like [`Host::evaluate`], each policy with its own ξ
-/// ([`PolicyKey::xi`]) in `sim`: consecutive policies of one mode are evaluated together.
-#[allow(clippy::too_many_arguments)]
+/// Builds the evaluation `spec` of the study (`which` names it in errors).
+fn build(spec: &EvalSpec, which: &str) -> Result<Evaluation, ExperimentError> {
+    spec.build().map_err(|source| ExperimentError::Build {
+        which: which.into(),
+        source,
+    })
+}
+
+/// Runs `spec` for every policy like [`Host::evaluate`], each policy with its own ξ
+/// ([`PolicyKey::xi`]): consecutive policies of one mode are evaluated together.
 fn evaluate_in_modes<H: Host>(
     host: &mut H,
     keys: &[PolicyKey],
     policies: &[Box<dyn Policy>],
-    scenarios: &[FaultScenario],
-    sim: &SimConfig,
-    protocol: &EvalProtocol,
-    worlds: &[EvalWorld],
+    spec: &EvalSpec,
+    which: &str,
 ) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), H::Error> {
     let (mut test, mut held) = (Vec::new(), Vec::new());
     let mut start = 0;
@@ -200,32 +196,20 @@ fn evaluate_in_modes<H: Host>(
         let end = (start..keys.len())
             .find(|&k| keys[k].xi() != xi)
             .unwrap_or(keys.len());
-        let mut in_mode = sim.clone();
-        in_mode.detection.xi = xi;
-        let (t, h) = host.evaluate(&policies[start..end], scenarios, &in_mode, protocol, worlds)?;
+        let in_mode = EvalSpec {
+            sim: SimOverrides {
+                xi: Some(xi),
+                ..spec.sim.clone()
+            },
+            ..spec.clone()
+        };
+        let evaluation = build(&in_mode, which)?;
+        let (t, h) = host.evaluate(&policies[start..end], &evaluation)?;
         test.extend(t);
         held.extend(h);
         start = end;
     }
     Ok((test, held))
-}
-
-/// Builds the evaluation mazes of `sim`: the test maze (`maze_seed`), then `held_out` more.
-pub fn eval_worlds(
-    sim: &SimConfig,
-    maze_seed: u64,
-    held_out: u32,
-) -> Result<Vec<EvalWorld>, MapError> {
-    (0..=u64::from(held_out))
-        .map(|k| {
-            let seed = maze_seed.wrapping_add(k);
-            let world = sim.world.build(&sim.maze, seed)?;
-            Ok(EvalWorld {
-                seed,
-                world: Arc::new(world),
-            })
-        })
-        .collect()
 }
 
 /// The learned policies of the study, each under its preset's name.
@@ -259,8 +243,7 @@ impl LearnedSet {
 fn learned_policies<H: Host>(study: &Study, host: &mut H) -> Result<LearnedSet, H::Error> {
     let mut files = Vec::new();
     for (preset, arch) in study.learned() {
-        let train = study.train_config(preset, arch);
-        let learned = host.learned(preset, arch, &train, &preset.sim_config(arch))?;
+        let learned = host.learned(&study.train_spec(preset, arch))?;
         files.push(((preset, arch), learned));
     }
     Ok(LearnedSet { files })
@@ -293,23 +276,18 @@ fn transfer<H: Host>(
         ..protocol(study.settings.transfer_episodes, study.settings.seed)
     };
     let mut runs = Vec::new();
-    for (arena, (spec, name)) in TRANSFER_ARENAS.iter().enumerate() {
-        let sim = SimConfig {
-            world: spec.clone(),
-            ..SimConfig::default()
-        };
-        let world = spec
-            .build(&sim.maze, 0)
-            .map_err(|source| ExperimentError::World {
-                which: (*name).to_string(),
-                source,
-            })?;
-        let ws = [EvalWorld {
-            seed: 0,
-            world: Arc::new(world),
-        }];
-        let scenarios = [TRANSFER_MASK.scenario()];
-        let (r, _) = host.evaluate(&policies, &scenarios, &sim, &protocol, &ws)?;
+    for (arena, (world, name)) in TRANSFER_ARENAS.iter().enumerate() {
+        let spec = EvalSpec::new(
+            SimOverrides {
+                world: Some(world.clone()),
+                ..SimOverrides::default()
+            },
+            vec![TRANSFER_MASK.scenario()],
+            protocol.clone(),
+            0,
+            0,
+        );
+        let (r, _) = host.evaluate(&policies, &build(&spec, name)?)?;
         let measured = Measurements::new(&keys, 1, r);
         runs.extend(
             measured
@@ -321,27 +299,34 @@ fn transfer<H: Host>(
     Ok((runs, steps, step_seconds))
 }
 
-/// The robustness study: every policy against every fault type, then the noise sweep.
+/// The robustness study: every policy against every fault type, then the noise sweep,
+/// in the test maze.
 fn robustness<H: Host>(
     study: &Study,
     keys: &[PolicyKey],
     policies: &[Box<dyn Policy>],
-    test_world: &[EvalWorld],
     host: &mut H,
 ) -> Result<(Vec<ResultEntry>, Vec<NoiseLevel>), H::Error> {
-    let protocol = protocol(study.settings.robustness_episodes, study.settings.seed);
-    let sim = SimConfig::default();
-    let scenarios = study.robustness_scenarios();
-    let (faults, _) = evaluate_in_modes(
-        host, keys, policies, &scenarios, &sim, &protocol, test_world,
-    )?;
+    let s = &study.settings;
+    let in_test_maze = |sim, scenarios| {
+        EvalSpec::new(
+            sim,
+            scenarios,
+            protocol(s.robustness_episodes, s.seed),
+            s.test_maze_seed,
+            0,
+        )
+    };
+    let faults = in_test_maze(SimOverrides::default(), study.robustness_scenarios());
+    let (faults, _) = evaluate_in_modes(host, keys, policies, &faults, "robustness study")?;
     let mut noise = Vec::new();
     for &rate in &NOISE_LEVELS {
-        let noisy = Study::noisy_sim(rate);
-        let healthy = [FaultScenario::healthy()];
-        let (r, _) = evaluate_in_modes(
-            host, keys, policies, &healthy, &noisy, &protocol, test_world,
-        )?;
+        let noisy = SimOverrides {
+            outlier_rate: Some(rate),
+            ..SimOverrides::default()
+        };
+        let healthy = in_test_maze(noisy, vec![FaultScenario::healthy()]);
+        let (r, _) = evaluate_in_modes(host, keys, policies, &healthy, "noise sweep")?;
         noise.push(NoiseLevel {
             outlier_rate: rate,
             results: r.iter().map(summarize_scenario).collect(),
@@ -355,8 +340,7 @@ fn robustness<H: Host>(
 fn told_fault_tolerant<H: Host>(
     study: &Study,
     set: &LearnedSet,
-    masks: &[FaultScenario],
-    worlds: &[EvalWorld],
+    paper: &EvalSpec,
     host: &mut H,
 ) -> Result<(Vec<ScenarioResult>, Vec<ScenarioResult>), H::Error> {
     let policies: Vec<Box<dyn Policy>> = study
@@ -368,16 +352,11 @@ fn told_fault_tolerant<H: Host>(
     if policies.is_empty() {
         return Ok((Vec::new(), Vec::new()));
     }
-    let mut sim = SimConfig::default();
-    sim.detection.xi = XiMode::Oracle;
-    let s = &study.settings;
-    host.evaluate(
-        &policies,
-        masks,
-        &sim,
-        &protocol(s.episodes, s.seed),
-        worlds,
-    )
+    let told = EvalSpec {
+        sim: SimOverrides::xi(XiMode::Oracle),
+        ..paper.clone()
+    };
+    host.evaluate(&policies, &build(&told, "evaluation with ξ told")?)
 }
 
 /// The `realistic` battery: every policy, in the test maze, with its own ξ.
@@ -385,7 +364,6 @@ fn realistic<H: Host>(
     study: &Study,
     keys: &[PolicyKey],
     policies: &[Box<dyn Policy>],
-    test_world: &[EvalWorld],
     host: &mut H,
 ) -> Result<Measurements, H::Error> {
     let s = &study.settings;
@@ -394,9 +372,16 @@ fn realistic<H: Host>(
         ..protocol(s.robustness_episodes, s.seed)
     };
     let battery = FaultScenario::realistic_battery();
-    let sim = SimConfig::default();
-    let (r, _) = evaluate_in_modes(host, keys, policies, &battery, &sim, &protocol, test_world)?;
-    Ok(Measurements::new(keys, battery.len(), r))
+    let n = battery.len();
+    let spec = EvalSpec::new(
+        SimOverrides::default(),
+        battery,
+        protocol,
+        s.test_maze_seed,
+        0,
+    );
+    let (r, _) = evaluate_in_modes(host, keys, policies, &spec, "realistic battery")?;
+    Ok(Measurements::new(keys, n, r))
 }
 
 /// The statistical comparisons of the study's pairs in the test maze.
@@ -445,8 +430,7 @@ fn claim_rows(
                     .map(|r| r.best)
                     .reduce(f64::max)
             };
-            let shaped =
-                |arch: Architecture| preset.sim_config(arch).reward != RewardConfig::default();
+            let shaped = |arch: Architecture| preset.reward(arch) != RewardConfig::spec();
             let simple = set.history(preset, Architecture::Simple);
             let simple_hours = simple.iter().map(|r| r.seconds).sum::<f64>() / 3600.0;
             let inputs = ClaimInputs {
@@ -501,28 +485,22 @@ pub fn run<H: Host>(
     let policies: Vec<Box<dyn Policy>> = keys.iter().map(|&k| set.policy(k)).collect();
 
     // The paper's protocol: every policy in the seven masks, test and held-out mazes.
-    let sim = SimConfig::default();
-    let worlds = eval_worlds(&sim, s.test_maze_seed, s.held_out_mazes).map_err(|source| {
-        ExperimentError::World {
-            which: "test maze".into(),
-            source,
-        }
-    })?;
     let masks = FaultScenario::paper_masks();
-    let (test, held) = evaluate_in_modes(
-        host,
-        &keys,
-        &policies,
-        &masks,
-        &sim,
-        &protocol(s.episodes, s.seed),
-        &worlds,
-    )?;
-    let test = Measurements::new(&keys, masks.len(), test);
-    let (told, told_held) = told_fault_tolerant(study, &set, &masks, &worlds, host)?;
+    let n_masks = masks.len();
+    let paper = EvalSpec::new(
+        SimOverrides::default(),
+        masks,
+        protocol(s.episodes, s.seed),
+        s.test_maze_seed,
+        s.held_out_mazes,
+    );
+    let Evaluation { sim, worlds, .. } = build(&paper, "test maze")?;
+    let (test, held) = evaluate_in_modes(host, &keys, &policies, &paper, "test maze")?;
+    let test = Measurements::new(&keys, n_masks, test);
+    let (told, told_held) = told_fault_tolerant(study, &set, &paper, host)?;
     let (transfer, transfer_steps, transfer_step_seconds) = transfer(study, &set, host)?;
-    let (robustness, noise) = robustness(study, &keys, &policies, &worlds[..1], host)?;
-    let realistic = realistic(study, &keys, &policies, &worlds[..1], host)?;
+    let (robustness, noise) = robustness(study, &keys, &policies, host)?;
+    let realistic = realistic(study, &keys, &policies, host)?;
 
     let threads = host.threads();
     let (sources, training) = provenance(&set);

@@ -7,8 +7,8 @@ use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::BuiltIn;
 use ftnav_learn::preset::Preset;
+use ftnav_learn::run::{TrainOverrides, TrainSpec};
 use ftnav_learn::train::{SearchStart, TrainConfig, Warmup};
-use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, Mask};
 use ftnav_sim::world::arena::WorldSpec;
 
@@ -138,17 +138,17 @@ impl Study {
             .collect()
     }
 
-    /// The training settings of `preset` for `arch` in this run: the preset's, with the
-    /// run's seed, and for a quick run a short training with a smaller validation.
-    pub fn train_config(&self, preset: Preset, arch: Architecture) -> TrainConfig {
+    /// The training run of `preset` for `arch` in this study: the preset's, with the
+    /// study's seed, and for a quick run a short training with a smaller validation; in
+    /// the preset's training simulator.
+    pub fn train_spec(&self, preset: Preset, arch: Architecture) -> TrainSpec {
         let s = &self.settings;
-        let full = preset.train_config(arch);
+        let mut spec = TrainSpec::new(preset, arch);
+        spec.train.seed = Some(s.seed);
         if !s.quick {
-            return TrainConfig {
-                seed: s.seed,
-                ..full
-            };
+            return spec;
         }
+        let full = preset.train_config(arch);
         let scale = |g: u64| g * s.generations / full.generations.max(1);
         // A preset without a main phase (it starts from the imitation start) keeps none.
         let generations = if full.generations == 0 {
@@ -164,20 +164,26 @@ impl Study {
             }),
             origin => origin.clone(),
         };
-        TrainConfig {
-            generations,
-            start,
-            fine_tune_generations: s.fine_tune_generations,
-            seed: s.seed,
-            hall_of_fame: 16,
-            validation_episodes: 100,
-            restarts: 0,
-            warmup: full.warmup.clone().map(|w| Warmup {
+        spec.train = TrainOverrides {
+            seed: Some(s.seed),
+            generations: Some(generations),
+            start: Some(start),
+            fine_tune_generations: Some(s.fine_tune_generations),
+            hall_of_fame: Some(16),
+            validation_episodes: Some(100),
+            restarts: Some(0),
+            warmup: full.warmup.map(|w| Warmup {
                 generations: scale(w.generations),
                 ..w
             }),
-            ..full
-        }
+            ..TrainOverrides::default()
+        };
+        spec
+    }
+
+    /// The training settings of [`Study::train_spec`].
+    pub fn train_config(&self, preset: Preset, arch: Architecture) -> TrainConfig {
+        self.train_spec(preset, arch).train_config()
     }
 
     /// The robustness scenarios.
@@ -186,18 +192,6 @@ impl Study {
             .iter()
             .map(|n| FaultScenario::parse(n).expect("built-in scenario names parse"))
             .collect()
-    }
-
-    /// The simulator of the noise sweep at one outlier rate: the default with the beam
-    /// model's outlier weights at a third of `rate` each.
-    pub fn noisy_sim(rate: f64) -> SimConfig {
-        let mut noisy = SimConfig::default();
-        let n = &mut noisy.sensors.noise;
-        n.w_hit = 1.0 - rate;
-        n.w_short = rate / 3.0;
-        n.w_max = rate / 3.0;
-        n.w_rand = rate - 2.0 * rate / 3.0;
-        noisy
     }
 
     /// Policy steps of an arena run for a policy of `step_seconds`: enough to last
@@ -282,6 +276,8 @@ impl Study {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ftnav_learn::run::SimOverrides;
+    use ftnav_sim::env::SimConfig;
 
     #[test]
     fn the_study_lists_every_policy_once_with_the_builtins_around_the_learned() {
@@ -307,12 +303,22 @@ mod tests {
         // 90 s of the fault-tolerant policy's 7 s steps.
         assert_eq!(Study::transfer_steps(7.0), 13);
         assert_eq!(Study::transfer_steps(4.0), 23);
-        let quiet = Study::noisy_sim(0.0).sensors.noise;
+        let noisy = |rate| {
+            SimOverrides {
+                outlier_rate: Some(rate),
+                ..SimOverrides::default()
+            }
+            .over(SimConfig::default())
+            .unwrap()
+            .sensors
+            .noise
+        };
+        let quiet = noisy(0.0);
         assert_eq!(
             (quiet.w_hit, quiet.w_short + quiet.w_max + quiet.w_rand),
             (1.0, 0.0)
         );
-        let n = Study::noisy_sim(0.3).sensors.noise;
+        let n = noisy(NOISE_LEVELS[NOISE_LEVELS.len() - 1]);
         assert!((n.w_hit + n.w_short + n.w_max + n.w_rand - 1.0).abs() < 1e-12);
     }
 
