@@ -104,6 +104,7 @@ def evaluate(
     held_out: int = 0,
     config: Any = None,
     world: Any = None,
+    xi: Optional[str] = None,
     threads: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Runs ``ftnav eval``'s protocol and returns the data of its ``results.json``.
@@ -111,9 +112,11 @@ def evaluate(
     ``policies``: names, policy-file paths or :class:`Policy` objects; ``faults``: fault
     specs (a list, a comma-separated string, or ``"all"`` for the paper's seven masks).
     Episodes run in the fixed test maze ``maze_seed`` (and ``held_out`` more mazes),
-    ``episodes`` per maze, seeded as ``ftnav eval --seed``; the defaults are the command
-    line's, and the result is bit-identical to it for any thread count (only
-    ``command_line`` and ``timing`` differ).
+    ``episodes`` per maze, seeded as ``ftnav eval --seed``, in the evaluation simulator
+    (SPEC §5's reward) with ``config`` (a TOML path or a dict of the same fields) read over
+    it, ``world`` and ``xi`` (``"detected"``, the default, or ``"oracle"``, as ``ftnav eval
+    --xi``); the defaults are the command line's, and the result is bit-identical to it for
+    any thread count (only ``command_line`` and ``timing`` differ).
     """
     if isinstance(policies, (str, os.PathLike, Policy)):
         policies = [policies]
@@ -129,6 +132,7 @@ def evaluate(
         config_path=path,
         config_json=text,
         world=world_arg(world),
+        xi=xi,
         threads=threads,
         command_line=[sys.executable, *sys.argv],
     )
@@ -151,6 +155,7 @@ def train(
     hall_of_fame: Optional[int] = None,
     validation_episodes: Optional[int] = None,
     config: Any = None,
+    xi: Optional[str] = None,
     threads: Optional[int] = None,
     checkpoint_every: int = 10,
     on_generation: Optional[Callable[[Dict[str, Any]], Any]] = None,
@@ -158,7 +163,11 @@ def train(
     """Trains a policy with ftnav's Rust trainer (CMA-ES) and returns it.
 
     The settings start from ``preset`` (``ftnav`` or ``paper``, as ``ftnav train
-    --preset``) and the keyword arguments override them. The run writes
+    --preset``) and the keyword arguments override them: ``config`` (a TOML path or a dict
+    of simulator settings) is read over the preset's training simulator, so that what it
+    leaves out — the preset's reward, for one — stays the preset's, and ``xi``
+    (``"oracle"`` or ``"detected"``, as ``ftnav train --xi``) sets where the policy's
+    working-sensor flags come from in training. The run writes
     ``out/checkpoint.json`` every ``checkpoint_every`` generations, ``out/training.csv``
     and finally ``out/policy.json``, in the formats of ``ftnav train``: a run is continued
     by calling ``train`` again with the same ``out`` and settings, or by
@@ -184,6 +193,7 @@ def train(
         validation_episodes=validation_episodes,
         config_path=path,
         config_json=text,
+        xi=xi,
         threads=threads,
         checkpoint_every=checkpoint_every,
         on_generation=on_generation,

@@ -127,6 +127,7 @@ def evaluate_json(
     config_path: Optional[str] = None,
     config_json: Optional[str] = None,
     world: Optional[str] = None,
+    xi: Optional[str] = None,
     threads: Optional[int] = None,
     command_line: List[str] = ...,
 ) -> str: ...
@@ -145,6 +146,7 @@ def train(
     validation_episodes: Optional[int] = None,
     config_path: Optional[str] = None,
     config_json: Optional[str] = None,
+    xi: Optional[str] = None,
     threads: Optional[int] = None,
     checkpoint_every: int = 10,
     on_generation: Optional[Any] = None,

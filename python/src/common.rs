@@ -3,6 +3,8 @@
 
 use ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_learn::policy::simple::{to_wheel, SimplePolicy};
+use ftnav_learn::run::{ConfigSource, RunError, SimOverrides};
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::{Env, EnvError, Info, Observation, SimConfig};
 use ftnav_sim::robot::WheelCommand;
 use ftnav_sim::world::arena::WorldSpec;
@@ -25,41 +27,66 @@ pub fn derive_seed(master: u64, path: Vec<u64>) -> u64 {
     ftnav_sim::rng::derive_seed(master, &path)
 }
 
-/// The simulator configuration from a TOML file or a JSON text (the same fields), with
-/// the world kind `world` (`maze`, `arena`, `arena-obstacle`, or a map file) over it.
+/// The overrides of a run's simulator configuration: a TOML file or a JSON text (the same
+/// fields) read over the run's base, the world kind `world` (`maze`, `arena`,
+/// `arena-obstacle`, or a map file) and where ξ comes from (`xi`: `oracle` or `detected`;
+/// None: as configured).
+pub fn sim_overrides(
+    config_path: Option<&str>,
+    config_json: Option<&str>,
+    world: Option<&str>,
+    xi: Option<&str>,
+) -> PyResult<SimOverrides> {
+    let config = match (config_path, config_json) {
+        (Some(path), _) => Some(ConfigSource::TomlFile(PathBuf::from(path))),
+        (None, Some(json)) => Some(ConfigSource::Json(json.to_string())),
+        (None, None) => None,
+    };
+    Ok(SimOverrides {
+        config,
+        world: world.map(world_spec).transpose()?,
+        xi: xi.map(xi_mode).transpose()?,
+        ..SimOverrides::default()
+    })
+}
+
+/// The simulator configuration of an environment: [`sim_overrides`] over the default
+/// (SPEC §5's reward, ξ detected).
 pub fn sim_config(
     config_path: Option<&str>,
     config_json: Option<&str>,
     world: Option<&str>,
+    xi: Option<&str>,
 ) -> PyResult<SimConfig> {
-    let mut cfg = match (config_path, config_json) {
-        (Some(path), _) => {
-            SimConfig::from_toml_file(Path::new(path)).map_err(|e| arg_error("config", e))?
-        }
-        (None, Some(json)) => {
-            let cfg: SimConfig = serde_json::from_str(json).map_err(|e| arg_error("config", e))?;
-            cfg.validate().map_err(|e| arg_error("config", e))?;
-            cfg
-        }
-        (None, None) => SimConfig::default(),
-    };
-    if let Some(kind) = world {
-        cfg.world = world_spec(kind)?;
-    }
-    Ok(cfg)
+    sim_overrides(config_path, config_json, world, xi)?
+        .over(SimConfig::default())
+        .map_err(run_error)
 }
 
-/// Sets where the policy's working-sensor flags ξ come from (`oracle` or `detected`;
-/// None: as configured, `detected` by default); errors name `xi`.
-pub fn set_xi(cfg: &mut SimConfig, xi: Option<&str>) -> PyResult<()> {
-    if let Some(name) = xi {
-        cfg.detection.xi = ftnav_sim::detect::XiMode::parse(name).ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!(
-                "xi: expected 'oracle' (the simulator's truth) or 'detected' (the online fault detector), got {name:?}"
-            ))
-        })?;
+/// A run that cannot be assembled, as a `ValueError` that names the argument it came
+/// from (`out` for the checkpoint in the run's folder).
+pub fn run_error(e: RunError) -> PyErr {
+    match e {
+        RunError::Env(EnvError::Map(e)) => arg_error("world", e),
+        RunError::Config(_) | RunError::Json(_) | RunError::Env(_) => arg_error("config", e),
+        RunError::Train(_) => arg_error("train", e),
+        RunError::ReadCheckpoint { .. }
+        | RunError::Checkpoint { .. }
+        | RunError::OtherSettings { .. } => arg_error("out", e),
     }
-    Ok(())
+}
+
+/// Where the policy's working-sensor flags ξ come from: `oracle` or `detected`; errors
+/// name `xi`.
+fn xi_mode(name: &str) -> PyResult<XiMode> {
+    XiMode::parse(name).ok_or_else(|| {
+        arg_error(
+            "xi",
+            format!(
+                "expected 'oracle' (the simulator's truth) or 'detected' (the online fault detector), got {name:?}"
+            ),
+        )
+    })
 }
 
 /// Shortens the episodes of `cfg` to `max_steps` policy steps (None: as configured). A

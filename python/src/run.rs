@@ -6,21 +6,22 @@
 //! `policy.json` at the end, in the same formats), so a run started from Python can be
 //! continued by `ftnav train --resume DIR` and the other way round.
 
-use crate::common::{arg_error, sim_config};
+use crate::common::{arg_error, run_error, sim_overrides};
 use crate::policy::{resolve, PyPolicy};
-use ftnav_learn::checkpoint;
-use ftnav_learn::eval::{evaluate_all, EvalProtocol, EvalWorld};
-use ftnav_learn::policy::file::{Architecture, PolicyFile};
+use ftnav_learn::eval::EvalProtocol;
+use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::Policy;
 use ftnav_learn::preset::Preset;
+use ftnav_learn::run::{
+    checkpoint_files, EvalSpec, RunError, TrainOverrides, TrainSpec, TrainStart, CHECKPOINT_FILE,
+    POLICY_FILE,
+};
 use ftnav_learn::train::Trainer;
-use ftnav_report::results::{EvalConfigRecord, EvalResultsFile, EvalSeeds, Timing};
-use ftnav_sim::env::SimConfig;
+use ftnav_report::results::{EvalResultsFile, Timing};
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
 fn runtime(e: impl std::fmt::Display) -> PyErr {
@@ -47,7 +48,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> PyResult<()> {
 ///
 /// `policies` are names, policy-file paths or `Policy` objects; `faults` fault specs.
 #[pyfunction]
-#[pyo3(signature = (policies, faults, episodes = 100, seed = 1, maze_seed = 2019, held_out = 0, config_path = None, config_json = None, world = None, threads = None, command_line = vec![]))]
+#[pyo3(signature = (policies, faults, episodes = 100, seed = 1, maze_seed = 2019, held_out = 0, config_path = None, config_json = None, world = None, xi = None, threads = None, command_line = vec![]))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_json(
     py: Python<'_>,
@@ -60,6 +61,7 @@ pub fn evaluate_json(
     config_path: Option<&str>,
     config_json: Option<&str>,
     world: Option<&str>,
+    xi: Option<&str>,
     threads: Option<usize>,
     command_line: Vec<String>,
 ) -> PyResult<String> {
@@ -91,52 +93,27 @@ pub fn evaluate_json(
         .iter()
         .map(|f| FaultScenario::parse(f).map_err(|e| arg_error("fault", e)))
         .collect::<PyResult<_>>()?;
-    let sim = sim_config(config_path, config_json, world)?;
-    let worlds: Vec<EvalWorld> = (0..=u64::from(held_out))
-        .map(|k| {
-            let seed = maze_seed.wrapping_add(k);
-            let world = sim
-                .world
-                .build(&sim.maze, seed)
-                .map_err(|e| arg_error("world", e))?;
-            Ok(EvalWorld {
-                seed,
-                world: Arc::new(world),
-            })
-        })
-        .collect::<PyResult<_>>()?;
-    let protocol = EvalProtocol {
-        episodes,
-        seed,
-        ..EvalProtocol::default()
-    };
+    let spec = EvalSpec::new(
+        sim_overrides(config_path, config_json, world, xi)?,
+        scenarios,
+        EvalProtocol {
+            episodes,
+            seed,
+            ..EvalProtocol::default()
+        },
+        maze_seed,
+        held_out,
+    );
+    let evaluation = spec.build().map_err(run_error)?;
     let pool = thread_pool(threads)?;
     let started = Instant::now();
     let (test, held) = py
-        .detach(|| {
-            pool.install(|| {
-                evaluate_all(
-                    &policies,
-                    &scenarios,
-                    &sim,
-                    &protocol,
-                    &worlds,
-                    &mut |_, _| {},
-                    &|| {},
-                )
-            })
-        })
+        .detach(|| pool.install(|| evaluation.run(&policies, &mut |_, _| {}, &|| {})))
         .map_err(runtime)?;
-    let seeds = EvalSeeds::new(seed, &worlds);
     let file = EvalResultsFile::new(
         command_line,
-        &seeds,
-        EvalConfigRecord {
-            sim: &sim,
-            protocol: &protocol,
-            policies: policies.iter().map(|p| p.name()).collect(),
-            faults: scenarios.iter().collect(),
-        },
+        &evaluation,
+        &policies,
         (&test, &held),
         Timing {
             seconds: started.elapsed().as_secs_f64(),
@@ -148,27 +125,17 @@ pub fn evaluate_json(
 
 /// Writes the checkpoint and `training.csv` together (both or neither), as `ftnav train`.
 fn save_checkpoint(dir: &Path, trainer: Trainer) -> PyResult<Trainer> {
-    let text = checkpoint::to_json(&trainer, env!("CARGO_PKG_VERSION")).map_err(runtime)?;
-    let csv = trainer.training_csv();
-    ftnav_sim::files::write_files_atomic(
-        dir,
-        &[("checkpoint.json", &text), ("training.csv", csv.as_bytes())],
-    )
-    .map_err(|e| {
-        runtime(format!(
-            "cannot write the checkpoint in {}: {e}",
-            dir.display()
-        ))
-    })?;
+    let [(checkpoint, text), (history, csv)] =
+        checkpoint_files(&trainer, env!("CARGO_PKG_VERSION")).map_err(runtime)?;
+    ftnav_sim::files::write_files_atomic(dir, &[(checkpoint, &text), (history, &csv)]).map_err(
+        |e| {
+            runtime(format!(
+                "cannot write the checkpoint in {}: {e}",
+                dir.display()
+            ))
+        },
+    )?;
     Ok(trainer)
-}
-
-/// Reads a checkpoint through the same validation as `ftnav train --resume`.
-fn load_checkpoint(path: &Path) -> PyResult<Trainer> {
-    let shown = path.display();
-    let text = ftnav_sim::files::read_input(path, checkpoint::MAX_CHECKPOINT_BYTES)
-        .map_err(|e| arg_error("out", format!("cannot read {shown}: {e}")))?;
-    checkpoint::from_json(&text).map_err(|e| arg_error("out", format!("{shown}: {e}")))
 }
 
 /// Trains a policy with the Rust trainer, checkpointing into `out`, and returns it.
@@ -177,7 +144,7 @@ fn load_checkpoint(path: &Path) -> PyResult<Trainer> {
 /// settings is an error. `on_generation(record)` (optional) is called with each
 /// generation's record as a dict.
 #[pyfunction]
-#[pyo3(signature = (out, policy = "simple", seed = 1, preset = "ftnav", generations = None, fine_tune = None, population = None, episodes_per_candidate = None, faults = None, restarts = None, hall_of_fame = None, validation_episodes = None, config_path = None, config_json = None, threads = None, checkpoint_every = 10, on_generation = None))]
+#[pyo3(signature = (out, policy = "simple", seed = 1, preset = "ftnav", generations = None, fine_tune = None, population = None, episodes_per_candidate = None, faults = None, restarts = None, hall_of_fame = None, validation_episodes = None, config_path = None, config_json = None, xi = None, threads = None, checkpoint_every = 10, on_generation = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -195,91 +162,35 @@ pub fn train(
     validation_episodes: Option<usize>,
     config_path: Option<&str>,
     config_json: Option<&str>,
+    xi: Option<&str>,
     threads: Option<usize>,
     checkpoint_every: u64,
     on_generation: Option<Bound<'_, PyAny>>,
 ) -> PyResult<PyPolicy> {
-    let arch = match policy {
-        "simple" => Architecture::Simple,
-        "fault-tolerant" => Architecture::FaultTolerant,
-        other => {
-            return Err(arg_error(
-                "policy",
-                format!("unknown architecture `{other}`; valid: simple, fault-tolerant"),
-            ))
-        }
-    };
-    let preset = Preset::parse(preset).ok_or_else(|| {
-        arg_error(
-            "preset",
-            format!(
-                "unknown preset `{preset}`; valid: {}",
-                Preset::ALL.map(Preset::name).join(", ")
-            ),
-        )
-    })?;
+    let architecture = architecture(policy)?;
+    let preset = preset_named(preset)?;
     if checkpoint_every == 0 {
         return Err(arg_error("checkpoint_every", "must be at least 1"));
     }
-    let base = preset.sim_config(arch);
-    let sim = match (config_path, config_json) {
-        (Some(path), _) => SimConfig::from_toml_file_over(Path::new(path), &base)
-            .map_err(|e| arg_error("config", e))?,
-        (None, Some(_)) => sim_config(None, config_json, None)?,
-        (None, None) => base,
+    let faults = faults.as_deref().map(uniform_faults).transpose()?;
+    let spec = TrainSpec {
+        preset,
+        architecture,
+        train: TrainOverrides {
+            seed: Some(seed),
+            generations,
+            fine_tune_generations: fine_tune,
+            population,
+            episodes_per_candidate,
+            faults,
+            restarts,
+            hall_of_fame,
+            validation_episodes,
+            ..TrainOverrides::default()
+        },
+        sim: sim_overrides(config_path, config_json, None, xi)?,
     };
-    let mut cfg = preset.train_config(arch);
-    cfg.seed = seed;
-    if let Some(n) = generations {
-        cfg.generations = n;
-    }
-    if let Some(n) = fine_tune {
-        cfg.fine_tune_generations = n;
-    }
-    if let Some(n) = population {
-        cfg.population = n;
-    }
-    if let Some(n) = episodes_per_candidate {
-        cfg.episodes_per_candidate = n;
-    }
-    if let Some(n) = restarts {
-        cfg.restarts = n;
-    }
-    if let Some(n) = hall_of_fame {
-        cfg.hall_of_fame = n;
-    }
-    if let Some(n) = validation_episodes {
-        cfg.validation_episodes = n;
-    }
-    if let Some(list) = faults {
-        let scenarios = list
-            .iter()
-            .map(|f| FaultScenario::parse(f).map_err(|e| arg_error("faults", e)))
-            .collect::<PyResult<Vec<_>>>()?;
-        cfg.faults = WeightedScenario::uniform(scenarios);
-    }
-    std::fs::create_dir_all(&out).map_err(|e| {
-        arg_error(
-            "out",
-            format!("cannot create folder {}: {e}", out.display()),
-        )
-    })?;
-    let checkpoint = out.join("checkpoint.json");
-    let mut trainer = if checkpoint.exists() {
-        let t = load_checkpoint(&checkpoint)?;
-        if t.config() != &cfg || t.sim() != &sim {
-            return Err(arg_error(
-                "out",
-                format!(
-                    "{} holds a run with other settings; give another folder or the same settings",
-                    checkpoint.display()
-                ),
-            ));
-        }
-        t
-    } else {
-        Trainer::new(cfg, sim).map_err(|e| arg_error("train", e))?
-    };
+    let mut trainer = start_in(&out, spec)?;
     let pool = thread_pool(threads)?;
     trainer = run_generations(py, trainer, &pool, &out, checkpoint_every, on_generation)?;
     trainer = save_checkpoint(&out, trainer)?;
@@ -287,8 +198,67 @@ pub fn train(
         .policy_file(env!("CARGO_PKG_VERSION"))
         .ok_or_else(|| runtime("the run ended without a chosen solution"))?;
     let text = serde_json::to_string_pretty(&file).map_err(runtime)?;
-    write_atomic(&out.join("policy.json"), text.as_bytes())?;
+    write_atomic(&out.join(POLICY_FILE), text.as_bytes())?;
     Ok(PyPolicy::from_file(file, None))
+}
+
+/// The architecture of a name; errors name `policy`.
+fn architecture(name: &str) -> PyResult<Architecture> {
+    match name {
+        "simple" => Ok(Architecture::Simple),
+        "fault-tolerant" => Ok(Architecture::FaultTolerant),
+        other => Err(arg_error(
+            "policy",
+            format!("unknown architecture `{other}`; valid: simple, fault-tolerant"),
+        )),
+    }
+}
+
+/// The preset of a name; errors name `preset`.
+fn preset_named(name: &str) -> PyResult<Preset> {
+    Preset::parse(name).ok_or_else(|| {
+        arg_error(
+            "preset",
+            format!(
+                "unknown preset `{name}`; valid: {}",
+                Preset::ALL.map(Preset::name).join(", ")
+            ),
+        )
+    })
+}
+
+/// Fault scenarios by name, weight 1 each; errors name `faults`.
+fn uniform_faults(names: &[String]) -> PyResult<Vec<WeightedScenario>> {
+    names
+        .iter()
+        .map(|f| FaultScenario::parse(f).map_err(|e| arg_error("faults", e)))
+        .collect::<PyResult<Vec<_>>>()
+        .map(WeightedScenario::uniform)
+}
+
+/// The run `spec` in the folder `out` (created if missing): its checkpoint continued if
+/// it holds the same settings, else a new run.
+fn start_in(out: &Path, spec: TrainSpec) -> PyResult<Trainer> {
+    std::fs::create_dir_all(out).map_err(|e| {
+        arg_error(
+            "out",
+            format!("cannot create folder {}: {e}", out.display()),
+        )
+    })?;
+    let start = TrainStart::ResumeOrNew {
+        dir: out.to_path_buf(),
+        spec,
+    };
+    start.trainer().map_err(|e| match e {
+        RunError::OtherSettings { .. } => arg_error(
+            "out",
+            format!(
+                "{} holds a run with other settings; give another folder or the same settings",
+                out.join(CHECKPOINT_FILE).display()
+            ),
+        ),
+        e => run_error(e),
+    })
 }
 
 /// Steps `trainer` to its end with the GIL released, checkpointing into `out` every

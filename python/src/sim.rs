@@ -98,8 +98,7 @@ impl Sim {
             Some(items) => FaultChoice::sampled(&items)?,
             None => FaultChoice::fixed(fault)?,
         };
-        let mut cfg = sim_config(config_path, config_json, world)?;
-        crate::common::set_xi(&mut cfg, xi)?;
+        let mut cfg = sim_config(config_path, config_json, world, xi)?;
         crate::common::limit_steps(&mut cfg, max_steps)?;
         let rig = SensorRig::new(&cfg.sensors, cfg.robot.radius);
         let encoder_bound = encoder_bound(&cfg);

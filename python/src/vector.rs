@@ -190,8 +190,7 @@ impl VecSim {
                 "a vector env stepped by its policy runs the policy's own step: use step=\"wheels\"",
             ));
         }
-        let mut cfg = sim_config(config_path, config_json, world)?;
-        crate::common::set_xi(&mut cfg, xi)?;
+        let mut cfg = sim_config(config_path, config_json, world, xi)?;
         crate::common::limit_steps(&mut cfg, max_steps)?;
         let encoder_bound = encoder_bound(&cfg);
         if let (Some(p), None) = (&policy, max_steps) {
