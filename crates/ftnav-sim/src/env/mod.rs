@@ -8,9 +8,8 @@
 //!   mask ξ. Sensor order everywhere: right, front, left (u1, u2, u3).
 //! - **Reward** (SPEC §5): rf × Σλ, where rf is 1 iff the command drives forwards within
 //!   `v_err` of straight and above `v_min` on both wheels, and Σλ is the number of cells of
-//!   the 8 × 4 coverage grid visited so far (along the path). A step ending in a collision
-//!   earns nothing. [`RewardConfig::move_reward`] computes every move's reward, the
-//!   optional shaping terms and collision penalty included.
+//!   the 8 × 4 coverage grid visited so far (along the path); [`RewardConfig::move_reward`]
+//!   computes it with the optional shaping terms. A collision earns nothing by default.
 //! - **Episode end**: terminated on collision (the footprint touches a wall, tested exactly
 //!   along the swept path); truncated after [`EpisodeConfig::max_steps`] policy steps.
 //!
@@ -527,12 +526,10 @@ impl Env {
         if policy_step {
             self.step += 1;
         }
-        let end = if moved.collided {
-            MoveEnd::Collision
-        } else if policy_step {
-            MoveEnd::PolicyStep
-        } else {
-            MoveEnd::Perception
+        let end = match (moved.collided, policy_step) {
+            (true, _) => MoveEnd::Collision,
+            (false, true) => MoveEnd::PolicyStep,
+            (false, false) => MoveEnd::Perception,
         };
         let at_end = self.progress();
         let reward = self.cfg.reward.move_reward(end, cmd, &self.tally, at_end);
