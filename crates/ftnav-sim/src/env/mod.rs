@@ -8,8 +8,8 @@
 //!   mask ξ. Sensor order everywhere: right, front, left (u1, u2, u3).
 //! - **Reward** (SPEC §5): rf × Σλ, where rf is 1 iff the command drives forwards within
 //!   `v_err` of straight and above `v_min` on both wheels, and Σλ is the number of cells of
-//!   the 8 × 4 coverage grid visited so far (along the path). A step ending in a collision
-//!   earns nothing.
+//!   the 8 × 4 coverage grid visited so far (along the path); [`RewardConfig::move_reward`]
+//!   computes it with the optional shaping terms. A collision earns nothing by default.
 //! - **Episode end**: terminated on collision (the footprint touches a wall, tested exactly
 //!   along the swept path); truncated after [`EpisodeConfig::max_steps`] policy steps.
 //!
@@ -26,7 +26,7 @@ use crate::faults::{FaultSpec, FaultState, N_SENSORS};
 use crate::geom::Pose;
 use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
-use crate::reward::{Progress, StepTally};
+use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
 use crate::sensor::SensorRig;
@@ -146,8 +146,8 @@ pub struct Info {
 pub struct Step {
     /// Observation after the move.
     pub observation: Observation,
-    /// Reward of the step: 0 for perception moves, and for a move that ends in a
-    /// collision −`collision_penalty` (0 by default).
+    /// Reward of the step ([`RewardConfig::move_reward`]): 0 for perception moves, and for
+    /// a move that ends in a collision −`collision_penalty` (0 by default).
     pub reward: f64,
     /// The episode ended in a collision.
     pub terminated: bool,
@@ -526,17 +526,17 @@ impl Env {
         if policy_step {
             self.step += 1;
         }
-        let reward = if moved.collided {
-            -self.cfg.reward.collision_penalty
-        } else if policy_step {
-            self.survived += 1;
-            let progress = self.progress();
-            let r = self.cfg.reward.step_reward(cmd, &self.tally, progress);
-            self.tally = StepTally::begin(progress);
-            r
-        } else {
-            0.0
+        let end = match (moved.collided, policy_step) {
+            (true, _) => MoveEnd::Collision,
+            (false, true) => MoveEnd::PolicyStep,
+            (false, false) => MoveEnd::Perception,
         };
+        let at_end = self.progress();
+        let reward = self.cfg.reward.move_reward(end, cmd, &self.tally, at_end);
+        if end == MoveEnd::PolicyStep {
+            self.survived += 1;
+            self.tally = StepTally::begin(at_end);
+        }
         let (observation, info) = self.observe(
             [cmd.left, cmd.right],
             seconds,
