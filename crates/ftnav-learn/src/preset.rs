@@ -35,9 +35,9 @@ const FAULT_TOLERANT_CLONING_EPOCHS: u32 = 45;
 
 /// Extra faults of the `ftnav` fault-tolerant policy's training, beside the seven masks,
 /// with their weights: real sensor faults on the front sensor (the one whose loss costs
-/// most), starting at a random step, and a weak motor on either side. Their values differ
-/// from those of the `realistic` battery on purpose, so the battery scores faults the
-/// policy has not been trained on.
+/// most), starting at a random step, and a weak motor on either side. Apart from the dead
+/// sensor, their values differ from those of the `realistic` battery on purpose, so the
+/// battery scores faults at values the policy has not been trained on.
 const FAULT_TOLERANT_EXTRA_FAULTS: [(&str, f64); 7] = [
     ("dead:front@random", 1.0),
     ("stuck:front=1@random", 1.0),
@@ -270,18 +270,21 @@ mod tests {
         for (w, m) in faults.iter().zip(&masks) {
             assert_eq!(&w.scenario, m);
         }
-        // None of the extra faults is a scenario of the realistic battery: the battery
-        // scores faults the policy was not trained on.
+        // Of the extra faults only the paper's dead sensor (from a random step) is a
+        // scenario of the realistic battery: the battery scores the other kinds at values
+        // the policy was not trained on.
         let battery = ftnav_sim::faults::realistic_battery_names();
-        for (name, _) in FAULT_TOLERANT_EXTRA_FAULTS {
-            let spec = &FaultScenario::parse(name).unwrap().spec;
-            assert!(
+        let shared: Vec<&str> = FAULT_TOLERANT_EXTRA_FAULTS
+            .iter()
+            .map(|&(name, _)| name)
+            .filter(|name| {
+                let spec = &FaultScenario::parse(name).unwrap().spec;
                 battery
                     .iter()
-                    .all(|b| &FaultScenario::parse(b).unwrap().spec != spec),
-                "{name} is in the battery"
-            );
-        }
+                    .any(|b| &FaultScenario::parse(b).unwrap().spec == spec)
+            })
+            .collect();
+        assert_eq!(shared, ["dead:front@random"]);
     }
 
     #[test]

@@ -246,12 +246,12 @@ fn lopsided(moves: &[WheelCommand; READINGS], readings: &[Observation; READINGS]
 fn perceive(
     env: &mut Env,
     moves: &[WheelCommand; READINGS],
-) -> Result<[Observation; READINGS], Step> {
+) -> Result<[Observation; READINGS], Box<Step>> {
     let mut readings = [Observation::default(); READINGS];
     for (k, &cmd) in moves.iter().enumerate() {
         let step = env.perceive(cmd, PERCEPTION_SECONDS);
         if step.done() {
-            return Err(step);
+            return Err(Box::new(step));
         }
         readings[k] = step.observation;
     }
@@ -295,7 +295,7 @@ impl Policy for ScanningDemonstrator {
             self.first_perception.get_or_insert(moves);
             let readings = match perceive(env, &moves) {
                 Ok(r) => r,
-                Err(done) => return done,
+                Err(done) => return *done,
             };
             let speed_per_unit = env.config().robot.speed_per_unit;
             // ξ as it stands after the step's readings: a sensor flagged during the step
@@ -308,7 +308,7 @@ impl Policy for ScanningDemonstrator {
             self.first_perception.get_or_insert(moves);
             let readings = match perceive(env, &moves) {
                 Ok(r) => r,
-                Err(done) => return done,
+                Err(done) => return *done,
             };
             let now = readings[READINGS - 1].working;
             let side_clear = working[sensor]
