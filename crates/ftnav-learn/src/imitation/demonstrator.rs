@@ -59,8 +59,13 @@ pub const TURN_SPEED: i32 = 20;
 /// next step drives on for two more seconds before it turns back.
 pub const CLEAR_ONE_SIDED_M: f64 = 0.45;
 
+/// Whether the front and exactly one side are not trusted: one side is left to scan.
+fn one_sided(working: [bool; 3]) -> bool {
+    !working[FRONT] && working[RIGHT] != working[LEFT]
+}
+
 fn clear_m(working: [bool; 3]) -> f64 {
-    if !working[FRONT] && working[RIGHT] != working[LEFT] {
+    if one_sided(working) {
         CLEAR_ONE_SIDED_M
     } else {
         CLEAR_M
@@ -193,7 +198,7 @@ impl ScanningDemonstrator {
     fn plan(&self, working: [bool; 3]) -> ([WheelCommand; READINGS], usize, usize, bool) {
         let left = WheelCommand::new(-SCAN_TURN, SCAN_TURN);
         let right = WheelCommand::new(SCAN_TURN, -SCAN_TURN);
-        let one_sided = !working[FRONT] && working[RIGHT] != working[LEFT];
+        let one_sided = one_sided(working);
         let scan_left = if one_sided {
             working[LEFT]
         } else {
@@ -322,7 +327,7 @@ impl Policy for ScanningDemonstrator {
                 } else {
                     side_clear
                 };
-            let one_sided = !working[FRONT] && working[RIGHT] != working[LEFT];
+            let one_sided = one_sided(working);
             self.turn_back_next = one_sided && clear;
             self.scan_left = !self.scan_left;
             // After the front is trusted again, cruising starts straight ahead.
