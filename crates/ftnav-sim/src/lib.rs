@@ -17,7 +17,8 @@
 //! | [`coverage`] | coverage grids updated along the robot's path |
 //! | [`env`](mod@env) | the task environment (`reset` / `step`, the episode loop) |
 //! | [`reward`] | the reward of every move (SPEC §5), its optional shaping terms and collision penalty, the presets' rewards as named constructors |
-//! | [`config`] | the simulator's configuration (`SimConfig`), TOML loading, errors and range checks |
+//! | [`check`] | configuration errors, the range checks of every configuration struct, TOML loading |
+//! | [`config`] | the simulator's configuration (`SimConfig`, `EpisodeConfig`) over the parts' configurations |
 //! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |
@@ -25,6 +26,7 @@
 //! The crate has no command-line, plotting or progress-bar dependencies, so that bindings
 //! and embedded exports can use it alone.
 
+pub mod check;
 pub mod collision;
 pub mod config;
 pub mod coverage;
@@ -41,6 +43,6 @@ pub mod sensor;
 pub mod workload;
 pub mod world;
 
-pub use config::ConfigError;
+pub use check::ConfigError;
 pub use geom::{Aabb, Pose, Segment, Vec2};
 pub use world::World;

@@ -25,7 +25,7 @@
 //! - `coverage_weight`: the weight of SPEC's rf × Σλ itself (1); 0 leaves only the
 //!   terms above.
 
-use crate::config::{check_int, check_range, ConfigError};
+use crate::check::{check_int, check_range, ConfigError};
 use crate::robot::WheelCommand;
 use serde::{Deserialize, Serialize};
 

@@ -16,7 +16,7 @@
 //! 4. each constant-speed piece is an exact ICC arc (or line, or rotation in place), which
 //!    the caller tests for collision with the swept footprint before it is applied.
 
-use crate::config::{check_int, check_positive, check_range, ConfigError};
+use crate::check::{check_int, check_positive, check_range, ConfigError};
 use crate::geom::{wrap_angle, Path, Pose, Vec2};
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -126,7 +126,7 @@ pub struct MotionNoiseConfig {
     pub enabled: bool,
     /// α1..α6. Default [0.0025, 1e-5, 0.05, 0.0025, 0.005, 0.0005]: 5 % speed noise,
     /// a heading drift of about 2.5° per 4 s at full speed.
-    #[serde(deserialize_with = "crate::config::exact_array")]
+    #[serde(deserialize_with = "crate::check::exact_array")]
     pub alphas: [f64; 6],
 }
 

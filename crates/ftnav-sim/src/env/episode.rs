@@ -1,7 +1,9 @@
 //! One episode run to its end ([`Env::run_episode`], the loop shared by rollouts, training
 //! and evaluation) and its summary ([`EpisodeSummary`]).
 
-use super::{Env, EnvError, Observation, ResetOptions, Step};
+use super::error::EnvError;
+use super::task::Env;
+use super::types::{Observation, ResetOptions, Step};
 use crate::detect::SensorDetection;
 use crate::faults::N_SENSORS;
 use crate::robot::WheelCommand;
@@ -73,15 +75,15 @@ impl Env {
     pub fn summary(&self, episode_return: f64) -> EpisodeSummary {
         let collided = self.last.terminated;
         EpisodeSummary {
-            steps_survived: self.survived,
+            steps_survived: self.ep.survived,
             collided,
             episode_return,
-            distance: self.distance,
+            distance: self.ep.distance,
             coverage_cells: self.coverage.visited_cells(),
             map_cells: self.map_cells(),
-            net_displacement: (self.state.pose.position() - self.start.position()).norm(),
-            elapsed: self.elapsed,
-            detection: self.detection,
+            net_displacement: (self.state.pose.position() - self.ep.start.position()).norm(),
+            elapsed: self.ep.elapsed,
+            detection: self.ep.detection,
         }
     }
 }

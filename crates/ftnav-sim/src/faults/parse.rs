@@ -1,12 +1,20 @@
 //! The text form of a fault scenario: terms joined by `+`, each `BODY[@TIMING]`.
 
-use super::{
-    FaultParseError, FaultSpec, FaultTiming, SensorFault, MASK_NAMES, MAX_FAULT_METRES,
+use super::spec::{
+    FaultParseError, FaultSpec, SensorFault, MASK_NAMES, MAX_FAULT_METRES,
     MAX_INTERMITTENT_FRACTION, N_SENSORS, SENSOR_NAMES,
 };
+use super::timing::FaultTiming;
+
+impl FaultSpec {
+    /// Parses a scenario name (see the module documentation of [`crate::faults`]).
+    pub fn parse(text: &str) -> Result<Self, FaultParseError> {
+        parse_spec(text)
+    }
+}
 
 /// Parses a whole scenario (see [`FaultSpec::parse`]).
-pub(super) fn parse_spec(text: &str) -> Result<FaultSpec, FaultParseError> {
+fn parse_spec(text: &str) -> Result<FaultSpec, FaultParseError> {
     let err = |reason: String| FaultParseError {
         given: text.to_string(),
         reason,

@@ -1,7 +1,8 @@
 //! A [`FaultSpec`] acting on one episode: its timing resolved, and the state some faults
 //! carry from reading to reading (a frozen reading, an intermittent burst).
 
-use super::{ActiveWindow, FaultSpec, SensorFault, INTERMITTENT_BURST_READINGS, N_SENSORS};
+use super::spec::{FaultSpec, SensorFault, INTERMITTENT_BURST_READINGS, N_SENSORS};
+use super::timing::ActiveWindow;
 use crate::rng::SimRng;
 use rand::Rng;
 use rand_distr::StandardNormal;

@@ -1,7 +1,7 @@
 //! The beam noise model of the readings (Thrun, Burgard & Fox, *Probabilistic Robotics*,
 //! §6.3): [`BeamNoiseConfig`] and its sampler.
 
-use crate::config::{check_positive, check_range, ConfigError};
+use crate::check::{check_positive, check_range, ConfigError};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};

@@ -24,7 +24,7 @@ pub use beam::BeamNoiseConfig;
 pub use cone::Cone;
 pub use ring::{cone_range, cone_range_brute_force};
 
-use crate::config::{check_positive, check_range, ConfigError};
+use crate::check::{check_positive, check_range, ConfigError};
 use crate::geom::{wrap_angle, Pose, Vec2};
 use crate::world::{QueryScratch, World};
 use serde::{Deserialize, Serialize};

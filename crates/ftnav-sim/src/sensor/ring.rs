@@ -1,7 +1,7 @@
 //! The exact true range of a cone: the ring walk of the world's grid around the apex
 //! ([`cone_range`]) and the brute-force reference it is checked against.
 
-use super::Cone;
+use super::cone::Cone;
 use crate::geom::{Segment, Vec2};
 use crate::world::{QueryScratch, World};
 

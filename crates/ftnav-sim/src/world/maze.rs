@@ -11,7 +11,7 @@
 //! (loop-erased random walks), which samples every spanning tree with the same probability
 //! and so favours neither long corridors nor many short dead ends.
 
-use crate::config::{check_int, check_positive, ConfigError};
+use crate::check::{check_int, check_positive, ConfigError};
 use crate::geom::{Segment, Vec2};
 use crate::rng::{stream, SimRng};
 use crate::world::World;
