@@ -1,9 +1,10 @@
 //! `ftnav bench`: the simulator's speed on the reference workload.
 
-use super::{check_runnable, config_overrides, run_error, thread_pool};
+use super::common::{check_runnable, config_overrides, run_error, thread_pool};
 use crate::cli::{BenchArgs, BenchSection};
 use crate::error::{CliError, CliResult};
-use ftnav_learn::cmaes::{seconds_per_generation, Mode};
+use ftnav_learn::cmaes::timing::seconds_per_generation;
+use ftnav_learn::cmaes::Mode;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::preset::Preset;
 use ftnav_learn::run::{SimOverrides, TrainOverrides, TrainSpec, TrainStart};

@@ -35,7 +35,7 @@
 //! | `full.rs` | full covariance: y = B D z, in-place rank-one + rank-μ update, lazy eigendecomposition |
 //! | `termination.rs` | [`Termination`] criteria and fitness history |
 //! | `state.rs` | serde of the whole state, resume |
-//! | `timing.rs` | [`seconds_per_generation`], the optimizer cost reported by `ftnav bench` |
+//! | [`timing`] | [`timing::seconds_per_generation`], the optimizer cost reported by `ftnav bench` (a user of [`Cmaes`], not re-exported) |
 //! | `error.rs` | [`CmaesError`] |
 //!
 //! Deviations from the tutorial: positive recombination weights only (no
@@ -52,7 +52,7 @@ mod rng;
 mod sep;
 mod state;
 mod termination;
-mod timing;
+pub mod timing;
 
 #[cfg(test)]
 mod tests;
@@ -65,7 +65,6 @@ pub use error::CmaesError;
 pub use options::{default_lambda, CmaesOptions, Mode};
 pub use params::StrategyParams;
 pub use termination::Termination;
-pub use timing::{seconds_per_generation, TIMING_POPULATION};
 
 use full::FullCovariance;
 use rng::{fill_standard_normal, RngState};

@@ -15,7 +15,7 @@
 //!   are reported apart (`degraded_flagged_per_1000`): flagging them is neither a miss nor
 //!   a false alarm.
 
-use super::EpisodeRecord;
+use super::episode::EpisodeRecord;
 use ftnav_sim::faults::{FaultSpec, SensorFault, N_SENSORS};
 use serde::{Deserialize, Serialize};
 

@@ -21,11 +21,13 @@
 //! Everything is single-threaded and drawn from the run's seed: the same seed gives the
 //! same weights on every machine and for every number of threads.
 
+mod config;
 mod demonstrator;
 pub mod dense;
 mod fit;
 mod simple;
 
+pub use config::{Cloned, ImitationConfig};
 pub use demonstrator::{DemoStep, ScanningDemonstrator, CLEAR_M};
 pub use simple::clone_reactive;
 
@@ -35,8 +37,8 @@ use crate::policy::fault_tolerant::{
     STATE,
 };
 use crate::policy::mlp::MlpShape;
-use crate::policy::reactive::ReactiveParams;
 use crate::policy::Policy;
+use config::{episodes_for, tags};
 use dense::Dense;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
 use ftnav_sim::faults::WeightedScenario;
@@ -44,58 +46,6 @@ use ftnav_sim::rng::derive_seed;
 use ftnav_sim::robot::WheelCommand;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
-
-/// Stream tags of the cloning's randomness.
-mod tags {
-    pub const EPISODE: u64 = 21;
-    pub const INIT: u64 = 22;
-}
-
-/// Settings of the cloning.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImitationConfig {
-    /// Demonstrator episodes per training scenario of weight 1 (fresh mazes); a scenario
-    /// of weight w gets w times as many, rounded. Default 300.
-    pub episodes_per_scenario: u32,
-    /// Passes over the samples. Default 20.
-    pub epochs: u32,
-    /// Samples per Adam update. Default 128.
-    pub batch_size: usize,
-    /// Adam's step size. Default 0.003.
-    pub learning_rate: f64,
-    /// Rounds of DAgger after the first fit (simple policy only): each adds the clone's
-    /// own episodes, labelled by the demonstrator, and fits again. Default 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub dagger_rounds: u32,
-    /// The simple policy's demonstrator: the reactive controller with these parameters
-    /// (its step and episode length are the simple policy's). Default: the documented
-    /// baseline.
-    #[serde(default, skip_serializing_if = "is_default_reactive")]
-    pub reactive: ReactiveParams,
-}
-
-fn is_default_reactive(p: &ReactiveParams) -> bool {
-    *p == ReactiveParams::default()
-}
-
-fn is_zero(n: &u32) -> bool {
-    *n == 0
-}
-
-impl Default for ImitationConfig {
-    fn default() -> Self {
-        ImitationConfig {
-            episodes_per_scenario: 300,
-            epochs: 20,
-            batch_size: 128,
-            learning_rate: 3e-3,
-            dagger_rounds: 0,
-            reactive: ReactiveParams::default(),
-        }
-    }
-}
 
 /// One supervised sample.
 struct Sample {
@@ -117,11 +67,6 @@ fn perception_targets(commands: &[WheelCommand; READINGS]) -> [f64; 2 * READINGS
         t[2 * k + 1] = f64::from(c.right) / 50.0 * OVERSHOOT;
     }
     t
-}
-
-/// Demonstrator episodes of a scenario of weight `weight`.
-fn episodes_for(config: &ImitationConfig, weight: f64) -> u64 {
-    (f64::from(config.episodes_per_scenario) * weight).round() as u64
 }
 
 /// The demonstrator's episodes in every scenario, as samples.
@@ -163,20 +108,6 @@ fn demonstrations(
         }
     }
     Ok(samples)
-}
-
-/// What a cloning produced.
-#[derive(Clone, Debug)]
-pub struct Cloned {
-    /// The network's weights.
-    pub weights: Vec<f64>,
-    /// Supervised samples (demonstrator steps, and the fault-tolerant policy's first
-    /// steps).
-    pub samples: usize,
-    /// Share of the samples on which the network acts like the demonstrator in the last
-    /// epoch (measured before each update): the same movement for the fault-tolerant
-    /// policy, both wheel commands within 2 motor units for the simple policy.
-    pub agreement: f64,
 }
 
 /// The three networks of the fault-tolerant policy with their places in the weights.

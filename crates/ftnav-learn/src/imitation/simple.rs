@@ -15,9 +15,9 @@
 //! drifts off the demonstrator's states learns what the demonstrator would do there.
 //! Single-threaded and drawn from the run's seed, so the weights are deterministic.
 
+use super::config::{episodes_for, tags, Cloned, ImitationConfig};
 use super::dense::Dense;
 use super::fit::{fit_epochs, initial_weights};
-use super::{episodes_for, tags, Cloned, ImitationConfig};
 use crate::eval::config_for;
 use crate::policy::mlp::MlpShape;
 use crate::policy::reactive::{Reactive, ReactiveParams};

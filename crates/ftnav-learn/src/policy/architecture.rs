@@ -5,9 +5,9 @@ use super::fault_tolerant::{
     FaultTolerantPolicy, FAULT_TOLERANT_NAME, FUSION_LAYERS, MOVEMENT_LAYERS, PERCEPTION_LAYERS,
     READINGS, READING_SCALES, STATE,
 };
+use super::interface::Policy;
 use super::mlp::MlpShape;
 use super::simple::{SimplePolicy, SIMPLE_INPUT_SCALES, SIMPLE_LAYERS, SIMPLE_NAME};
-use super::Policy;
 use serde::{Deserialize, Serialize};
 
 /// Which network a learned policy is (and a policy file holds).

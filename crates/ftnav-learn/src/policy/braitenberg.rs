@@ -14,10 +14,13 @@
 //! weak baseline on purpose. It runs once per simulated second, 240 steps per episode (the
 //! simulated time of 60 steps of 4 s).
 
-use super::Policy;
+use super::interface::Policy;
 use ftnav_sim::env::Observation;
 use ftnav_sim::robot::WheelCommand;
 use serde::{Deserialize, Serialize};
+
+/// The policy's name on the command line and in results.
+pub const NAME: &str = "braitenberg";
 
 /// Parameters of the Braitenberg vehicle; `Default` is the paper's setting.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -77,7 +80,7 @@ impl Braitenberg {
 
 impl Policy for Braitenberg {
     fn name(&self) -> &str {
-        super::BuiltIn::Braitenberg.name()
+        NAME
     }
 
     fn step_seconds(&self) -> f64 {

@@ -14,9 +14,9 @@
 //! fusion 39 → 32 → 16 (tanh state), perception 16 → 16 → 6, movement 16 → 16 → 8;
 //! 2,590 parameters in all.
 
+use super::interface::Policy;
 use super::mlp::{forward, MlpScratch, MlpShape};
 use super::simple::{encoder_inputs, to_wheel};
-use super::Policy;
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;
 use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! Policy files (`policy.json`): a learned policy's architecture, weights and provenance.
 
 pub use super::architecture::Architecture;
-use super::Policy;
+use super::interface::Policy;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;

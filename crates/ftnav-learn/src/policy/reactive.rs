@@ -20,10 +20,13 @@
 //! the trained simple policy (see `docs/DECISIONS.md`, "The reactive baseline"). Like the
 //! simple policy it has no answer to a dead front sensor.
 
-use super::Policy;
+use super::interface::Policy;
 use ftnav_sim::env::Observation;
 use ftnav_sim::robot::WheelCommand;
 use serde::{Deserialize, Serialize};
+
+/// The policy's name on the command line and in results.
+pub const NAME: &str = "reactive";
 
 /// Parameters of the reactive controller; `Default` is the documented baseline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -166,7 +169,7 @@ impl Reactive {
 
 impl Policy for Reactive {
     fn name(&self) -> &str {
-        super::BuiltIn::Reactive.name()
+        NAME
     }
 
     fn step_seconds(&self) -> f64 {

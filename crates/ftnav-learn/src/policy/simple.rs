@@ -5,8 +5,8 @@
 //! Outputs: two linear units, scaled by the motor maximum (50), rounded and clamped into
 //! integer wheel speeds in [−50, 50]. One policy step holds the command for 4 s.
 
+use super::interface::Policy;
 use super::mlp::{forward, MlpScratch, MlpShape};
-use super::Policy;
 use ftnav_sim::env::Observation;
 use ftnav_sim::robot::WheelCommand;
 use std::sync::Arc;

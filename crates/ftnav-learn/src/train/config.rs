@@ -199,61 +199,42 @@ impl TrainConfig {
     /// of the warm-up. A fresh run and a resumed one are checked by this same function.
     pub fn validate(&self) -> Result<(), TrainError> {
         use limits::*;
-        let int = |field: &'static str, v: u64, lo: u64, hi: u64| {
-            if (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(invalid(
-                    field,
-                    format!("must be an integer in [{lo}, {hi}], got {v}"),
-                ))
-            }
-        };
-        let real = |field: &'static str, v: f64, hi: f64| {
-            if v.is_finite() && v > 0.0 && v <= hi {
-                Ok(())
-            } else {
-                Err(invalid(
-                    field,
-                    format!("must be a number in (0, {hi}], got {v}"),
-                ))
-            }
-        };
-        int("generations", self.generations, 0, MAX_GENERATIONS)?;
-        int(
-            "fine_tune_generations",
-            self.fine_tune_generations,
-            0,
-            MAX_GENERATIONS,
-        )?;
-        int("population", self.population as u64, 2, MAX_POPULATION)?;
+        use Bound::{Int, Positive};
+        check_table(&[
+            ("generations", Int(self.generations, 0, MAX_GENERATIONS)),
+            (
+                "fine_tune_generations",
+                Int(self.fine_tune_generations, 0, MAX_GENERATIONS),
+            ),
+            ("population", Int(self.population as u64, 2, MAX_POPULATION)),
+        ])?;
         if self.mirrored_sampling && self.population % 2 == 1 {
             return Err(invalid(
                 "population",
                 "must be even with mirrored sampling (or turn mirrored_sampling off)",
             ));
         }
-        int(
-            "episodes_per_candidate",
-            self.episodes_per_candidate as u64,
-            1,
-            MAX_EPISODES_PER_CANDIDATE,
-        )?;
-        real("sigma", self.sigma, MAX_SIGMA)?;
-        real("fine_tune_sigma", self.fine_tune_sigma, MAX_SIGMA)?;
-        int(
-            "hall_of_fame",
-            self.hall_of_fame as u64,
-            1,
-            MAX_HALL_OF_FAME,
-        )?;
-        int(
-            "validation_episodes",
-            self.validation_episodes as u64,
-            1,
-            MAX_VALIDATION_EPISODES,
-        )?;
-        int("restarts", u64::from(self.restarts), 0, MAX_RESTARTS)?;
+        check_table(&[
+            (
+                "episodes_per_candidate",
+                Int(
+                    self.episodes_per_candidate as u64,
+                    1,
+                    MAX_EPISODES_PER_CANDIDATE,
+                ),
+            ),
+            ("sigma", Positive(self.sigma, MAX_SIGMA)),
+            ("fine_tune_sigma", Positive(self.fine_tune_sigma, MAX_SIGMA)),
+            (
+                "hall_of_fame",
+                Int(self.hall_of_fame as u64, 1, MAX_HALL_OF_FAME),
+            ),
+            (
+                "validation_episodes",
+                Int(self.validation_episodes as u64, 1, MAX_VALIDATION_EPISODES),
+            ),
+            ("restarts", Int(u64::from(self.restarts), 0, MAX_RESTARTS)),
+        ])?;
         if self.restarts > 0 && self.generations == 0 {
             return Err(invalid(
                 "restarts",
@@ -261,51 +242,69 @@ impl TrainConfig {
             ));
         }
         if let SearchScaling::FanIn { gain } = self.search_scaling {
-            real("search_scaling.gain", gain, MAX_GAIN)?;
+            check_table(&[("search_scaling.gain", Positive(gain, MAX_GAIN))])?;
         }
         check_weights("faults", &self.faults)?;
         if let Some(w) = &self.warmup {
-            int("warmup.generations", w.generations, 0, MAX_GENERATIONS)?;
+            check_table(&[("warmup.generations", Int(w.generations, 0, MAX_GENERATIONS))])?;
             check_weights("warmup.faults", &w.faults)?;
         }
         if let SearchStart::Imitation(c) = &self.start {
-            if self.architecture == Architecture::FaultTolerant && c.dagger_rounds > 0 {
-                return Err(invalid(
-                    "start.dagger_rounds",
-                    "DAgger rounds apply to the simple policy's cloning; use 0 with architecture fault-tolerant",
-                ));
-            }
-            c.reactive
-                .check()
-                .map_err(|(field, why)| invalid("start.reactive", format!("{field} {why}")))?;
-            int(
-                "start.dagger_rounds",
-                u64::from(c.dagger_rounds),
-                0,
-                MAX_IMITATION_DAGGER_ROUNDS,
-            )?;
-            int(
-                "start.episodes_per_scenario",
-                u64::from(c.episodes_per_scenario),
-                1,
-                MAX_IMITATION_EPISODES,
-            )?;
-            int("start.epochs", u64::from(c.epochs), 1, MAX_IMITATION_EPOCHS)?;
-            int(
-                "start.batch_size",
-                c.batch_size as u64,
-                1,
-                MAX_IMITATION_BATCH,
-            )?;
-            if !(c.learning_rate > 0.0 && c.learning_rate <= 1.0) {
-                return Err(invalid(
-                    "start.learning_rate",
-                    format!("must lie in (0, 1], got {}", c.learning_rate),
-                ));
-            }
+            self.check_imitation(c)?;
         }
+        self.check_memory()
+    }
+
+    /// The imitation start's settings (`start.*`).
+    fn check_imitation(&self, c: &ImitationConfig) -> Result<(), TrainError> {
+        use limits::*;
+        use Bound::Int;
+        if self.architecture == Architecture::FaultTolerant && c.dagger_rounds > 0 {
+            return Err(invalid(
+                "start.dagger_rounds",
+                "DAgger rounds apply to the simple policy's cloning; use 0 with architecture fault-tolerant",
+            ));
+        }
+        c.reactive
+            .check()
+            .map_err(|(field, why)| invalid("start.reactive", format!("{field} {why}")))?;
+        check_table(&[
+            (
+                "start.dagger_rounds",
+                Int(u64::from(c.dagger_rounds), 0, MAX_IMITATION_DAGGER_ROUNDS),
+            ),
+            (
+                "start.episodes_per_scenario",
+                Int(
+                    u64::from(c.episodes_per_scenario),
+                    1,
+                    MAX_IMITATION_EPISODES,
+                ),
+            ),
+            (
+                "start.epochs",
+                Int(u64::from(c.epochs), 1, MAX_IMITATION_EPOCHS),
+            ),
+            (
+                "start.batch_size",
+                Int(c.batch_size as u64, 1, MAX_IMITATION_BATCH),
+            ),
+        ])?;
+        if !(c.learning_rate > 0.0 && c.learning_rate <= 1.0) {
+            return Err(invalid(
+                "start.learning_rate",
+                format!("must lie in (0, 1], got {}", c.learning_rate),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The memory the run would need ([`TrainConfig::memory_estimate`]) against
+    /// [`limits::MAX_TRAINING_BYTES`].
+    fn check_memory(&self) -> Result<(), TrainError> {
+        let max = limits::MAX_TRAINING_BYTES;
         let need = self.memory_estimate();
-        if need > MAX_TRAINING_BYTES {
+        if need > max {
             return Err(invalid(
                 "population",
                 format!(
@@ -315,7 +314,7 @@ impl TrainConfig {
                         Mode::Separable => "separable",
                         Mode::Full => "full",
                     },
-                    MAX_TRAINING_BYTES >> 20
+                    max >> 20
                 ),
             ));
         }
@@ -424,6 +423,38 @@ pub(super) fn restored(part: impl Into<String>, source: TrainError) -> TrainErro
         part: part.into(),
         source: Box::new(source),
     }
+}
+
+/// The allowed range of one field in [`TrainConfig::validate`]'s tables.
+#[derive(Clone, Copy, Debug)]
+enum Bound {
+    /// An integer in `[lo, hi]`: (value, lo, hi).
+    Int(u64, u64, u64),
+    /// A finite number in `(0, hi]`: (value, hi).
+    Positive(f64, f64),
+}
+
+/// Checks each field of a table of (field, range), in order; the first one out of its
+/// range is the error.
+fn check_table(fields: &[(&'static str, Bound)]) -> Result<(), TrainError> {
+    for &(field, bound) in fields {
+        match bound {
+            Bound::Int(v, lo, hi) if !(lo..=hi).contains(&v) => {
+                return Err(invalid(
+                    field,
+                    format!("must be an integer in [{lo}, {hi}], got {v}"),
+                ));
+            }
+            Bound::Positive(v, hi) if !(v.is_finite() && v > 0.0 && v <= hi) => {
+                return Err(invalid(
+                    field,
+                    format!("must be a number in (0, {hi}], got {v}"),
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn invalid(field: &'static str, message: impl Into<String>) -> TrainError {
