@@ -5,7 +5,7 @@
 //! The sketch is a fixed template (`templates/ftnav_robot.ino`) with the policy's
 //! architecture and timing filled in; its wiring and calibration constants sit at its top.
 
-use crate::PolicySummary;
+use crate::policy::PolicySummary;
 
 /// File name of the sketch.
 pub const SKETCH_NAME: &str = "ftnav_robot.ino";

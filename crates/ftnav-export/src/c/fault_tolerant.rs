@@ -1,7 +1,8 @@
 //! The fault-tolerant policy: the folded first fusion layer and the state machine of four
 //! calls per policy step.
 
-use super::{c_float, forward_code, ms, widest, Layer};
+use super::layers::{forward_code, ms, widest, Layer};
+use crate::literal::c_float;
 use ftnav_learn::policy::fault_tolerant::{
     FUSION_LAYERS, MOVEMENT_ACTIONS, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS, READING_VALUES,
     STATE,

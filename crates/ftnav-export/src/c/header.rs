@@ -1,9 +1,9 @@
 //! The text of `ftnav_policy.h`: the interface of the generated policy, its units and,
 //! per architecture, its timing and state.
 
-use super::{ms, provenance, HEADER_NAME};
+use super::layers::{ms, provenance, HEADER_NAME};
 use crate::literal::c_float;
-use crate::PolicySummary;
+use crate::policy::PolicySummary;
 use ftnav_learn::policy::fault_tolerant::{
     FUSION_LAYERS, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS, STATE,
 };
@@ -71,12 +71,11 @@ fn state_struct(arch: Architecture) -> String {
     }
 }
 
-/// The generated header (before [`comment_margins`](super::comment_margins)).
+/// The generated header (before [`comment_margins`](super::layers::comment_margins)).
 pub(super) fn header_text(p: &PolicySummary) -> String {
     let mut h = provenance(p, HEADER_NAME);
     let arch = p.architecture;
     let step_doc = step_doc(arch);
-    let state = state_struct(arch);
     let _ = write!(
         h,
         "#ifndef FTNAV_POLICY_H\n\
@@ -126,8 +125,26 @@ pub(super) fn header_text(p: &PolicySummary) -> String {
          #define FTNAV_MOVE 0\n\
          /** Kind of a command: a perception move, followed by a reading. */\n\
          #define FTNAV_PERCEIVE 1\n\
-         \n\
-         /** What the robot measured at the end of the previous command. */\n\
+         \n",
+        arch = arch.name(),
+        max_range = c_float(p.max_range),
+        max_cmd = MAX_COMMAND as i32,
+        spu = c_float(p.speed_per_unit),
+        calls = match arch {
+            Architecture::Simple => 1,
+            Architecture::FaultTolerant => READINGS + 1,
+        },
+    );
+    declarations(&mut h, p);
+    h
+}
+
+/// The header's types and function declarations, after its constants.
+fn declarations(h: &mut String, p: &PolicySummary) {
+    let state = state_struct(p.architecture);
+    let _ = write!(
+        h,
+        "/** What the robot measured at the end of the previous command. */\n\
          typedef struct {{\n\
          \x20   float ranges_m[3];   /* right, front, left; metres */\n\
          \x20   uint8_t working[3];  /* right, front, left; 1 = works */\n\
@@ -161,18 +178,9 @@ pub(super) fn header_text(p: &PolicySummary) -> String {
          #endif\n\
          \n\
          #endif /* FTNAV_POLICY_H */\n",
-        arch = arch.name(),
         detector = super::detector::header_part(
             &ftnav_sim::detect::DetectorParams::default(),
             p.max_range
         ),
-        max_range = c_float(p.max_range),
-        max_cmd = MAX_COMMAND as i32,
-        spu = c_float(p.speed_per_unit),
-        calls = match arch {
-            Architecture::Simple => 1,
-            Architecture::FaultTolerant => READINGS + 1,
-        },
     );
-    h
 }

@@ -1,6 +1,6 @@
 //! The simple policy's `ftnav_reset` and `ftnav_step`.
 
-use super::{forward_code, ms, widest, Layer};
+use super::layers::{forward_code, ms, widest, Layer};
 use std::fmt::Write;
 
 /// `ftnav_reset` and `ftnav_step` of the simple policy: one network call per step.

@@ -1,5 +1,7 @@
 use super::fault_tolerant::{fold_fusion, FOLDED_INPUTS, MASKS};
+use super::layers::layers;
 use super::*;
+use ftnav_learn::policy::fault_tolerant::FUSION_LAYERS;
 use ftnav_learn::policy::fault_tolerant::READINGS;
 use ftnav_learn::policy::simple::MAX_COMMAND;
 
