@@ -7,6 +7,8 @@
 //! | [`stats`] | Wilson intervals, quantiles, histograms, bootstrap intervals, two-sample tests |
 //! | [`claims`] | the paper's claims checked against our figures; comparisons with tests and effect sizes |
 //! | [`experiment`] | the study of `ftnav reproduce` as data (policies, presets, scenarios, sizes, comparisons) and its run |
+//! | [`key`] | [`key::PolicyKey`]: a policy of the study by what it is |
+//! | [`reproduction`] | the data model of a reproduction: `results.json` and the raw results the figures are drawn from |
 //! | [`report`] | the data, figures and HTML page of `ftnav reproduce`, and its findings in words ([`report::summary`]) |
 //! | [`results`] | the per-(policy, fault) summaries of `results.json` and `episodes.csv` |
 //! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival beside coverage, survival against coverage, the policies × faults grid (SVG + PNG) |
@@ -17,7 +19,9 @@ pub mod claims;
 pub mod experiment;
 pub mod figures;
 pub mod html;
+pub mod key;
 pub mod replay;
 pub mod report;
+pub mod reproduction;
 pub mod results;
 pub mod stats;

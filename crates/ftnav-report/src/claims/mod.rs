@@ -6,7 +6,7 @@
 
 mod table;
 
-use crate::experiment::PolicyKey;
+use crate::key::PolicyKey;
 use crate::results::ResultEntry;
 use crate::stats::{bootstrap_ci, fisher_exact, mann_whitney_u, median, MannWhitney};
 use ftnav_learn::eval::{EpisodeRecord, ScenarioResult};

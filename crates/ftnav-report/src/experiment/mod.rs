@@ -8,13 +8,17 @@
 
 pub mod study;
 
+pub use study::Study;
+
 use crate::claims::{claim_table, claims, compare_metric, compare_survival};
 use crate::claims::{ClaimInputs, ComparedMetric, Comparison};
-use crate::report::{NoiseLevel, PolicySource, PresetInfo, ReproduceData, TrainingRun};
+pub use crate::key::PolicyKey;
+pub use crate::reproduction::{ArenaRun, Measured, Measurements, Reproduction};
+use crate::reproduction::{NoiseLevel, PolicySource, PresetInfo, ReproduceData, TrainingRun};
 use crate::results::{summarize_scenario, ResultEntry};
-use ftnav_learn::eval::{EvalProtocol, EvalWorld, ScenarioResult};
+use ftnav_learn::eval::{EvalProtocol, ScenarioResult};
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
-use ftnav_learn::policy::{BuiltIn, Named, Policy};
+use ftnav_learn::policy::{Named, Policy};
 use ftnav_learn::preset::Preset;
 use ftnav_learn::run::{EvalSpec, Evaluation, RunError, SimOverrides, TrainSpec};
 use ftnav_learn::train::GenerationRecord;
@@ -22,38 +26,8 @@ use ftnav_sim::detect::XiMode;
 use ftnav_sim::faults::{FaultScenario, Mask};
 use ftnav_sim::reward::RewardConfig;
 use std::time::Instant;
-pub use study::Study;
 use study::{NOISE_LEVELS, TRANSFER_ARENAS, TRANSFER_MASK};
 use thiserror::Error;
-
-/// A policy of the study, by what it is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum PolicyKey {
-    /// A hand-written policy.
-    BuiltIn(BuiltIn),
-    /// A learned policy of a training preset.
-    Learned(Preset, Architecture),
-}
-
-impl PolicyKey {
-    /// Where the policy's ξ comes from in the study: its preset's ([`Preset::xi`]); the
-    /// hand-written policies, which do not read ξ, run with the detector (the default),
-    /// which only decides which readings reach them as the maximum range.
-    pub fn xi(self) -> XiMode {
-        match self {
-            PolicyKey::BuiltIn(_) => XiMode::default(),
-            PolicyKey::Learned(p, _) => p.xi(),
-        }
-    }
-
-    /// Its name in results (`braitenberg`, `simple`, `paper-fault-tolerant`, ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            PolicyKey::BuiltIn(b) => b.name(),
-            PolicyKey::Learned(p, a) => p.policy_name(a),
-        }
-    }
-}
 
 /// Errors of the experiment itself (the host's own errors pass through [`Host::Error`]).
 #[derive(Debug, Error)]
@@ -100,76 +74,6 @@ pub trait Host {
 
     /// Threads evaluation and training run on.
     fn threads(&self) -> usize;
-}
-
-/// One evaluated (policy, scenario): the raw episodes and their summary.
-#[derive(Clone, Debug)]
-pub struct Measured {
-    /// The policy.
-    pub policy: PolicyKey,
-    /// Per-episode values and trajectories.
-    pub raw: ScenarioResult,
-    /// The summary written to `results.json`.
-    pub entry: ResultEntry,
-}
-
-/// Results found by (policy, scenario).
-#[derive(Clone, Debug, Default)]
-pub struct Measurements(pub Vec<Measured>);
-
-impl Measurements {
-    fn new(keys: &[PolicyKey], per_policy: usize, raw: Vec<ScenarioResult>) -> Self {
-        Measurements(
-            raw.into_iter()
-                .enumerate()
-                .map(|(i, raw)| Measured {
-                    policy: keys[i / per_policy.max(1)],
-                    entry: summarize_scenario(&raw),
-                    raw,
-                })
-                .collect(),
-        )
-    }
-
-    /// The cell of `policy` in `mask`.
-    pub fn get(&self, policy: PolicyKey, mask: Mask) -> Option<&Measured> {
-        self.0
-            .iter()
-            .find(|m| m.policy == policy && m.raw.scenario.is(mask))
-    }
-
-    /// The summaries, in order.
-    pub fn entries(&self) -> Vec<ResultEntry> {
-        self.0.iter().map(|m| m.entry.clone()).collect()
-    }
-}
-
-/// One arena run of the transfer experiment.
-#[derive(Clone, Debug)]
-pub struct ArenaRun {
-    /// The arena's index in [`study::TRANSFER_ARENAS`].
-    pub arena: usize,
-    /// The result.
-    pub measured: Measured,
-}
-
-/// Everything a reproduction measured: the data of `results.json` and the raw results the
-/// report's figures are drawn from.
-pub struct Reproduction {
-    /// The data written to `results.json`.
-    pub data: ReproduceData,
-    /// The paper's protocol in the test maze, by (policy, mask).
-    pub test: Measurements,
-    /// The `realistic` fault battery in the test maze, by (policy, scenario).
-    pub realistic: Measurements,
-    /// The arena runs.
-    pub transfer: Vec<ArenaRun>,
-    /// The test maze.
-    pub test_world: EvalWorld,
-    /// Policy steps of an arena run.
-    pub transfer_steps: u32,
-    /// Seconds of one step of the policies of the arena runs.
-    pub transfer_step_seconds: f64,
 }
 
 /// Builds the evaluation `spec` of the study (`which` names it in errors).
@@ -549,6 +453,7 @@ fn preset_info(p: Preset) -> PresetInfo {
 mod tests {
     use super::study::ARCHITECTURES;
     use super::*;
+    use ftnav_learn::policy::BuiltIn;
 
     #[test]
     fn policy_keys_name_the_policies_they_stand_for() {

@@ -1,8 +1,8 @@
 //! The study as data: which policies, presets, scenarios, sizes and comparisons a
 //! reproduction runs. Nothing here runs anything; [`super::run`] does.
 
-use super::PolicyKey;
-use crate::report::Settings;
+use crate::key::PolicyKey;
+use crate::reproduction::Settings;
 use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_learn::policy::BuiltIn;

@@ -5,7 +5,7 @@
 //! and episodes beyond are drawn as hollow circles. An optional white diamond marks the
 //! mean.
 
-use super::{
+use super::common::{
     check_finite, check_non_empty, render, series_colour, tick, DrawResult, Figure, FigureError,
     Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };

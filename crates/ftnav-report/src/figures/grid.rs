@@ -6,13 +6,13 @@
 //! Rows are the policies and columns the faults, each in order of first appearance in the
 //! entries; a (policy, fault) pair without an entry is left grey with a dash.
 
-use super::heatmap::viridis;
-use super::png::text_width;
-use super::survival::check_outcome;
-use super::{
+use super::common::{
     check_non_empty, draw_heading, render, tick, DrawResult, Figure, FigureError, Plot, FONT,
     TICK_PX, TITLE_PX,
 };
+use super::heatmap::viridis;
+use super::png::text_width;
+use super::survival::check_outcome;
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -8,7 +8,7 @@
 //! largest count of all), so their colours compare; they are stacked one above the other,
 //! each at equal scale on both axes, with the colour bar beside the first.
 
-use super::{
+use super::common::{
     check_non_empty, draw_heading, draw_map_axes, map_plot_height, map_view, render, wall_elements,
     DrawResult, Figure, FigureError, Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };

@@ -4,7 +4,7 @@
 //! labelled with its count. The x axis is in policy steps with ticks at the bin edges; the
 //! last bin is closed on the right, so episodes that survived every step fall in it.
 
-use super::{
+use super::common::{
     check_non_empty, draw_legend, render, series_colour, tick, DrawResult, Figure, FigureError,
     Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };

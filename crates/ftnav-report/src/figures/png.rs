@@ -6,7 +6,6 @@
 //! and side bearings, anchored and rotated the way the SVG backend anchors its `<text>`
 //! (`dy` of 0.76 em for top, ±0.5 ex for centre and bottom), so PNG and SVG agree.
 
-use super::FONT_BYTES;
 use ab_glyph::{point, Font, FontRef, GlyphId, PxScale, ScaleFont};
 use plotters::prelude::*;
 use plotters_backend::text_anchor::{HPos, VPos};
@@ -15,6 +14,9 @@ use plotters_backend::{
 };
 use std::path::Path;
 use std::sync::OnceLock;
+
+/// The bundled font (DejaVu Sans; its licence is `assets/DejaVuSans-LICENSE.txt`).
+pub(super) const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Half an x-height of DejaVu Sans, in em (its x-height is 1120 / 2048 em).
 const HALF_EX: f32 = 0.5 * 1120.0 / 2048.0;

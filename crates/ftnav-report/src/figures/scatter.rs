@@ -8,12 +8,12 @@
 //! 80 × 40 map is drawn hollow: such a policy survives by staying where it started
 //! (circling on the spot or stalling), and its survival says nothing about exploring.
 
-use super::png::text_width;
-use super::survival::check_outcome;
-use super::{
+use super::common::{
     check_non_empty, render, series_colour, tick, DrawResult, Figure, FigureError, Plot, FONT,
     LABEL_PX, TICK_PX, TITLE_PX,
 };
+use super::png::text_width;
+use super::survival::check_outcome;
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -7,11 +7,11 @@
 //! policy (a legend names the policies). Meant for the results and robustness tables:
 //! every policy under every fault scenario.
 
-use super::png::text_width;
-use super::{
+use super::common::{
     check_non_empty, draw_legend, render, series_colour, DrawResult, Figure, FigureError, Plot,
     FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };
+use super::png::text_width;
 use crate::results::ResultEntry;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -5,7 +5,7 @@
 //! fine-tuning phase are shaded grey and labelled; records of the `Done` phase are left
 //! out.
 
-use super::{
+use super::common::{
     check_non_empty, draw_legend, render, series_colour, tick, DrawResult, Figure, FigureError,
     Plot, FONT, LABEL_PX, TICK_PX, TITLE_PX,
 };

@@ -7,7 +7,7 @@
 //! `cone_cap` metres so that long open readings do not cover the picture. Both axes are in
 //! metres at equal scale.
 
-use super::{
+use super::common::{
     check_non_empty, draw_heading, draw_map_axes, map_plot_height, map_view, render, series_colour,
     tick, wall_elements, DrawResult, Figure, FigureError, Plot, FONT, TICK_PX, TITLE_PX,
 };

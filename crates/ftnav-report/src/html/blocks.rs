@@ -2,7 +2,8 @@
 //! text, trusted markup, folded `<details>`), the sections that hold them, and the two
 //! columns of the first screen.
 
-use super::{check_svg, inline_svg, HtmlError, Table};
+use super::common::{check_svg, inline_svg, HtmlError};
+use super::table::Table;
 use crate::figures::Figure;
 
 #[derive(Clone, Debug, PartialEq)]

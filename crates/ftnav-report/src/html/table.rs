@@ -3,7 +3,7 @@
 //! a few lines of inline script ([`TABLES_JS`]) add when the page opens. Without script
 //! the table is the same plain table.
 
-use super::{escape, HtmlError};
+use super::common::{escape, HtmlError};
 use std::fmt::Write as _;
 
 /// How a table cell is shown.

@@ -1,5 +1,6 @@
 //! Tests of the HTML report builder.
 
+use super::common::inline_svg;
 use super::*;
 
 fn sample() -> HtmlReport {

@@ -17,7 +17,7 @@
 //! Quantising to 1 mm and 0.1 mrad is far below what a screen shows; delta coding leaves
 //! smooth motion as runs of near-equal small numbers, which deflate packs tightly.
 
-use super::ReplayError;
+use super::error::ReplayError;
 use base64::Engine as _;
 use flate2::read::GzDecoder;
 use flate2::write::GzEncoder;

@@ -1,6 +1,6 @@
 //! The viewer as markup: a standalone page (`ftnav replay`) and a section of the report.
 
-use super::ReplayData;
+use super::data::ReplayData;
 use crate::html::{escape, HtmlReport};
 
 const VIEWER_HTML: &str = include_str!("assets/viewer.html");

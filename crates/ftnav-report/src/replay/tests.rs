@@ -2,9 +2,11 @@
 
 use super::*;
 use ftnav_learn::eval::{evaluate, EvalProtocol};
+use ftnav_learn::eval::{EvalWorld, ScenarioResult};
 use ftnav_learn::policy::braitenberg::Braitenberg;
 use ftnav_learn::policy::fault_tolerant::FaultTolerantPolicy;
 use ftnav_learn::policy::Policy;
+use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::record::MoveKind;
 use std::sync::Arc;

@@ -2,9 +2,9 @@
 //! ξ told and detected side by side, and the `realistic` fault battery (survival and
 //! coverage per fault kind, detection per fault kind, survival against the onset step).
 
-use super::{entries_table, grid_figure, pct, ReportError};
-use crate::experiment::{Measured, Reproduction};
+use super::common::{entries_table, grid_figure, pct, ReportError};
 use crate::html::{Cell, HtmlReport, Table};
+use crate::reproduction::{Measured, Reproduction};
 use crate::results::ResultEntry;
 use ftnav_learn::eval::{DetectionSummary, EpisodeRecord};
 use ftnav_sim::faults::{FaultScenario, N_SENSORS};
@@ -151,21 +151,7 @@ pub(super) fn realistic(
          Rows pool the scenarios of one kind (the three sensors, or the two motors).",
         FaultScenario::realistic_battery().len()
     ));
-    let mut t = Table::new([
-        "policy",
-        "fault kind",
-        "onset",
-        "scenarios",
-        "survival",
-        "mean cells (8×4)",
-        "mean cells visited (80×40)",
-        "flagged",
-        "median delay",
-        "p90 delay",
-        "false alarms / 1000",
-    ]);
-    t.caption("Survival, coverage and detection per fault kind (test maze).");
-    t.filterable(&["policy", "fault kind", "onset"])?;
+    let mut t = kind_table()?;
     let mut grid_rows: Vec<ResultEntry> = Vec::new();
     for ((policy, kind, timing), group) in by_kind(measured) {
         let episodes: Vec<&EpisodeRecord> =
@@ -227,6 +213,16 @@ pub(super) fn realistic(
          colour the mean cells of the 8 × 4 grid, text the survival, then the mean cells of the \
          8 × 4 grid and of the 80 × 40 map.",
     );
+    s.table(onset_table(measured)?);
+    s.table(entries_table(
+        "Every scenario of the battery (test maze).",
+        &run.data.realistic,
+    )?);
+    Ok(())
+}
+
+/// Survival against the onset step of the `realistic` battery's faults with a random onset.
+fn onset_table(measured: &[Measured]) -> Result<Table, ReportError> {
     let mut header = vec!["policy".to_string(), "fault kind".to_string()];
     header.extend(ONSET_BINS.iter().map(|(lo, hi)| format!("onset {lo}–{hi}")));
     let mut onset = Table::new(header);
@@ -249,10 +245,25 @@ pub(super) fn realistic(
         );
         onset.row(row)?;
     }
-    s.table(onset);
-    s.table(entries_table(
-        "Every scenario of the battery (test maze).",
-        &run.data.realistic,
-    )?);
-    Ok(())
+    Ok(onset)
+}
+
+/// The empty table of the `realistic` battery per fault kind.
+fn kind_table() -> Result<Table, ReportError> {
+    let mut t = Table::new([
+        "policy",
+        "fault kind",
+        "onset",
+        "scenarios",
+        "survival",
+        "mean cells (8×4)",
+        "mean cells visited (80×40)",
+        "flagged",
+        "median delay",
+        "p90 delay",
+        "false alarms / 1000",
+    ]);
+    t.caption("Survival, coverage and detection per fault kind (test maze).");
+    t.filterable(&["policy", "fault kind", "onset"])?;
+    Ok(t)
 }

@@ -2,12 +2,13 @@
 //! links to the replays of the most telling episodes, and survival against coverage of
 //! every (policy, fault) in one figure.
 
+use super::common::{fig, ReportError};
 use super::sections::{CLAIMS_HEADING, EVALUATION_HEADING};
 use super::summary::{findings, verdict_count, FEW_MAP_CELLS};
-use super::{fig, ReportError};
-use crate::experiment::{PolicyKey, Reproduction};
 use crate::figures::survival_coverage;
 use crate::html::{anchor, escape, Cell, CellClass, HtmlReport, Table};
+use crate::key::PolicyKey;
+use crate::reproduction::Reproduction;
 use ftnav_learn::eval::ScenarioResult;
 use ftnav_learn::policy::file::Architecture;
 use ftnav_sim::faults::Mask;
@@ -99,7 +100,7 @@ pub(super) fn first_screen(
 }
 
 /// One row per preset: how many of the claims its policies reproduce.
-fn verdicts_table(data: &super::ReproduceData) -> Result<Table, ReportError> {
+fn verdicts_table(data: &crate::reproduction::ReproduceData) -> Result<Table, ReportError> {
     let mut t = Table::new(["preset", "reproduced", "not reproduced", "not measured"]);
     t.caption(format!(
         "Verdicts on the paper's {} claims, per training preset",

@@ -1,19 +1,20 @@
 //! The sections of `report.html`, one function each, in the report's order.
 
-use super::ReproduceData;
-use super::{
+use super::common::{
     entries_table, fig, grid_figure, pct, survival_figure, trajectory_figure, ReportError,
 };
+use crate::experiment::study::Study;
 use crate::experiment::study::{
     ARCHITECTURES, ROBUSTNESS_FAULTS, TRANSFER_ARENAS, TRANSFER_MASK, TRANSFER_SECONDS,
 };
-use crate::experiment::{PolicyKey, Reproduction, Study};
 use crate::figures::steps_histograms;
 use crate::figures::TrajectoryStyle;
 use crate::figures::{coverage_heatmaps, CoveragePanel};
 use crate::figures::{distance_boxplot, episode_distances};
 use crate::figures::{training_curves, TrainingRun as CurveRun};
 use crate::html::{Cell, CellClass, HtmlReport, Section, Table};
+use crate::key::PolicyKey;
+use crate::reproduction::{ReproduceData, Reproduction};
 use crate::results::ResultEntry;
 use ftnav_learn::eval::ScenarioResult;
 use ftnav_learn::policy::reactive::ReactiveParams;
@@ -112,7 +113,7 @@ pub(super) fn claims(report: &mut HtmlReport, data: &ReproduceData) -> Result<()
 /// is not about one result (a training reward).
 fn claim_coverage(
     results: &[ResultEntry],
-    preset: &super::PresetInfo,
+    preset: &crate::reproduction::PresetInfo,
     claim: &crate::claims::ClaimRow,
 ) -> String {
     let policy = match claim.policy.as_str() {

@@ -1,8 +1,9 @@
 //! What the study found, in words made from its numbers: the verdicts per preset and the
 //! paragraph of the report's first screen.
 
-use super::{pct, PresetInfo};
+use super::common::pct;
 use crate::claims::ClaimRow;
+use crate::reproduction::PresetInfo;
 use crate::results::ResultEntry;
 use ftnav_sim::faults::Mask;
 

@@ -1,7 +1,7 @@
 //! Descriptive statistics: mean, standard deviation, quantiles, summaries and
 //! histograms.
 
-use super::{f64_or_nan, sorted_copy};
+use super::common::{f64_or_nan, sorted_copy};
 use serde::Deserialize;
 use serde::Serialize;
 

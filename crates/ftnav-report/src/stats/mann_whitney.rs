@@ -1,6 +1,7 @@
 //! The Mann–Whitney U test with its effect sizes, exact for small samples.
 
-use super::{f64_or_nan, sorted_copy, special::two_sided_normal_p};
+use super::common::{f64_or_nan, sorted_copy};
+use super::special::two_sided_normal_p;
 use serde::Deserialize;
 use serde::Serialize;
 

@@ -1,6 +1,7 @@
 //! Proportions: the Wilson interval of a rate and tests comparing two rates.
 
-use super::{check_confidence, f64_or_nan, special::normal_quantile, special::two_sided_normal_p};
+use super::common::{check_confidence, f64_or_nan};
+use super::special::{normal_quantile, two_sided_normal_p};
 use serde::Deserialize;
 use serde::Serialize;
 

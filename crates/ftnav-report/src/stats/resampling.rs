@@ -1,6 +1,7 @@
 //! Resampling: bootstrap intervals and permutation tests, seeded.
 
-use super::{check_confidence, descriptive::mean, descriptive::median, descriptive::quantile};
+use super::common::check_confidence;
+use super::descriptive::{mean, median, quantile};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

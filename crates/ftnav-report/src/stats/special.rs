@@ -1,7 +1,7 @@
 //! Special functions: the complementary error function and the normal
 //! distribution's CDF and quantile.
 
-use super::polynomial;
+use super::common::polynomial;
 
 /// The complementary error function erfc(x) = (2/√π) ∫ₓ^∞ e^(−t²) dt.
 ///
