@@ -1,7 +1,7 @@
 //! `ftnav eval`: the paper's evaluation protocol.
 
+use super::common::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use super::policies::resolve_policies;
-use super::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use crate::cli::EvalArgs;
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, json_bytes, write_files_atomic};

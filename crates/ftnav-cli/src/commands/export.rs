@@ -1,7 +1,7 @@
 //! `ftnav export`: a learned policy as C99 and an Arduino sketch.
 
+use super::common::prepare_out_dir;
 use super::policies::resolve_policy_file;
-use super::prepare_out_dir;
 use crate::cli::ExportArgs;
 use crate::error::{input, CliResult};
 use crate::output::write_files_atomic;

@@ -1,10 +1,10 @@
 //! `ftnav reproduce`: the study of [`ftnav_report::experiment`] run with this binary's
 //! training (checkpoints, progress bars) and evaluation, its files written to `--out`.
 
+use super::common::{prepare_out_dir, thread_pool};
 use super::eval::run_protocol;
 use super::policies::shipped_learned;
 use super::train::train_in_dir;
-use super::{prepare_out_dir, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{write_atomic, write_json};

@@ -1,7 +1,7 @@
 //! `ftnav train`: CMA-ES training with checkpoints and resume.
 
+use super::common::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use super::eval::parse_faults;
-use super::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use crate::cli::{
     ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, StartArg, TrainArgs,
 };
