@@ -5,6 +5,7 @@ use crate::common::{
 };
 use crate::faults::FaultChoice;
 use crate::runner::{EpisodeState, Runner, Settings, StepMode};
+use ftnav_sim::record::{Recorder, Recording};
 use ftnav_sim::sensor::SensorRig;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
@@ -103,7 +104,9 @@ impl Sim {
         let rig = SensorRig::new(&cfg.sensors, cfg.robot.radius);
         let encoder_bound = encoder_bound(&cfg);
         let mut env = new_env(cfg)?;
-        env.set_record_trace(record_trace);
+        env.set_recorder(
+            record_trace.then(|| Box::new(Recording::new(true, false)) as Box<dyn Recorder>),
+        );
         Ok(Sim {
             runner: Runner::new(env),
             settings: Settings {
@@ -277,7 +280,8 @@ impl Sim {
             .collect();
         d.set_item("cones", cones)?;
         let trail: Vec<(f64, f64)> = env
-            .trace()
+            .recording()
+            .and_then(Recording::trace)
             .map(|t| t.iter().map(|p| (p.x, p.y)).collect())
             .unwrap_or_else(|| self.readings_at.iter().map(|p| (p.0, p.1)).collect());
         d.set_item("trail", trail)?;

@@ -2,12 +2,114 @@
 //! every move (exactly, on the move's arcs), and per move the command, what the sensors
 //! read, the working mask, the reward and Σλ.
 //!
-//! Off by default ([`Env::set_record_moves`](crate::env::Env::set_record_moves)); when
-//! off, the simulator pays one branch per integration piece and one per move.
+//! Recording is one observer interface, [`Recorder`]: the environment tells the recorder it
+//! holds ([`Env::set_recorder`](crate::env::Env::set_recorder)) about the reset, every
+//! integration piece and the end of every move. [`Recording`] is the recorder of the
+//! workspace (the trajectory's poses, the move log, or both). Off by default; when off, the
+//! simulator pays one branch per integration piece and one per move.
 
 use crate::geom::Pose;
 use crate::robot::arc_motion;
+use crate::sensor::N_SENSORS;
 use serde::{Deserialize, Serialize};
+use std::any::Any;
+use std::fmt::Debug;
+
+/// An observer of an episode's motion, in the spirit of a physics engine's event handler:
+/// the environment calls it at the reset, after every constant-speed integration piece and
+/// at the end of every move (the reset's first reading included). It only watches: what it
+/// does cannot change the episode.
+pub trait Recorder: Debug + Send + Sync {
+    /// An episode starts at `pose`; the reward grid has `cells` cells.
+    fn start(&mut self, pose: Pose, cells: usize);
+
+    /// The robot drove one piece from `from` with wheel `speeds` (m/s, left and right) for
+    /// `dt` seconds on an axle of `axle` metres, ending at `to`.
+    fn piece(&mut self, from: &Pose, to: &Pose, speeds: [f64; 2], axle: f64, dt: f64);
+
+    /// A move ended with `record`; `visits` are the reward grid's entry counts so far.
+    fn finish_move(&mut self, record: MoveRecord, visits: &[u32]);
+
+    /// A boxed copy (environments are cloned with their recorder).
+    fn clone_box(&self) -> Box<dyn Recorder>;
+
+    /// The recorder as [`Any`], to read a known recorder back
+    /// ([`Env::recording`](crate::env::Env::recording)).
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl Clone for Box<dyn Recorder> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// The workspace's recorder: the pose at the end of every integration piece (for trajectory
+/// figures), the move log (for replays), or both.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recording {
+    trace: Option<Vec<Pose>>,
+    moves: Option<MoveLog>,
+}
+
+impl Recording {
+    /// A recording of the poses (`trace`) and of the move log (`moves`), each if asked.
+    pub fn new(trace: bool, moves: bool) -> Self {
+        Recording {
+            trace: trace.then(Vec::new),
+            moves: moves.then(MoveLog::default),
+        }
+    }
+
+    /// The poses of the current episode: the start, then the end of every piece (if
+    /// recorded).
+    pub fn trace(&self) -> Option<&[Pose]> {
+        self.trace.as_deref()
+    }
+
+    /// The move log of the current episode (if recorded).
+    pub fn moves(&self) -> Option<&MoveLog> {
+        self.moves.as_ref()
+    }
+}
+
+impl Recorder for Recording {
+    #[inline]
+    fn start(&mut self, pose: Pose, cells: usize) {
+        if let Some(t) = &mut self.trace {
+            t.clear();
+            t.push(pose);
+        }
+        if let Some(log) = &mut self.moves {
+            log.restart(pose, cells);
+        }
+    }
+
+    #[inline]
+    fn piece(&mut self, from: &Pose, to: &Pose, speeds: [f64; 2], axle: f64, dt: f64) {
+        if let Some(log) = &mut self.moves {
+            log.sample_piece(from, speeds, axle, dt);
+        }
+        if let Some(t) = &mut self.trace {
+            t.push(*to);
+        }
+    }
+
+    #[inline]
+    fn finish_move(&mut self, record: MoveRecord, visits: &[u32]) {
+        if let Some(log) = &mut self.moves {
+            log.finish_move(record, visits);
+        }
+    }
+
+    fn clone_box(&self) -> Box<dyn Recorder> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
 
 /// Simulated seconds between two recorded poses within a move.
 pub const SAMPLE_SECONDS: f64 = 0.25;
@@ -37,17 +139,17 @@ pub struct MoveRecord {
     /// The pose at the end of the move (the contact pose after a collision).
     pub pose: Pose,
     /// Readings in metres after noise and faults (right, front, left).
-    pub readings: [f64; 3],
+    pub readings: [f64; N_SENSORS],
     /// True ranges in metres (right, front, left).
-    pub true_ranges: [f64; 3],
+    pub true_ranges: [f64; N_SENSORS],
     /// Working-sensor mask ξ the policy saw (right, front, left).
-    pub working: [bool; 3],
+    pub working: [bool; N_SENSORS],
     /// The online detector's ξ̂ (`true` = trusted).
     #[serde(default = "all_true")]
-    pub detected: [bool; 3],
+    pub detected: [bool; N_SENSORS],
     /// The true ξ: `false` where an untrustworthy fault acted.
     #[serde(default = "all_true")]
-    pub true_working: [bool; 3],
+    pub true_working: [bool; N_SENSORS],
     /// Cells of the reward grid visited so far (Σλ).
     pub coverage_cells: u32,
     /// Whether the move ended in a collision.
@@ -73,7 +175,7 @@ pub struct MoveLog {
 
 impl MoveLog {
     /// Forgets the episode and starts a new one at `pose` with `cells` reward-grid cells.
-    pub(crate) fn restart(&mut self, pose: Pose, cells: usize) {
+    fn restart(&mut self, pose: Pose, cells: usize) {
         self.samples.clear();
         self.samples.push(pose);
         self.moves.clear();
@@ -84,7 +186,7 @@ impl MoveLog {
 
     /// Records the poses at the sample times inside one constant-speed piece that starts
     /// at `from` and lasts `dt` seconds.
-    pub(crate) fn sample_piece(&mut self, from: &Pose, speeds: [f64; 2], axle: f64, dt: f64) {
+    fn sample_piece(&mut self, from: &Pose, speeds: [f64; 2], axle: f64, dt: f64) {
         let start = self.move_time;
         let end = start + dt;
         let mut k = (start / SAMPLE_SECONDS).floor() + 1.0;
@@ -97,7 +199,7 @@ impl MoveLog {
     }
 
     /// Closes a move: its end pose and record; `visits` are the reward grid's entry counts.
-    pub(crate) fn finish_move(&mut self, mut record: MoveRecord, visits: &[u32]) {
+    fn finish_move(&mut self, mut record: MoveRecord, visits: &[u32]) {
         // The start pose is already the first sample.
         if record.kind != MoveKind::Start {
             self.samples.push(record.pose);
@@ -115,8 +217,8 @@ impl MoveLog {
 }
 
 /// The default of a ξ field missing from an older move log: every sensor trusted.
-fn all_true() -> [bool; 3] {
-    [true; 3]
+fn all_true() -> [bool; N_SENSORS] {
+    [true; N_SENSORS]
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::{Env, EnvError, ResetOptions, SimConfig};
 use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::geom::Pose;
-use ftnav_sim::record::MoveLog;
+use ftnav_sim::record::{MoveLog, Recorder, Recording};
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::world::World;
 use rayon::prelude::*;
@@ -159,8 +159,11 @@ fn run_episode(
     // The fine map is kept in every episode (for its distinct-cell count); only the
     // test maze's maps are summed into the coverage figure.
     env.set_record_map(true);
-    env.set_record_trace(record_trajectory);
-    env.set_record_moves(record_trajectory);
+    if record_trajectory != env.recorder().is_some() {
+        env.set_recorder(
+            record_trajectory.then(|| Box::new(Recording::new(true, true)) as Box<dyn Recorder>),
+        );
+    }
     let seed = derive_seed(protocol.seed, &[world.seed, u64::from(index)]);
     let opts = ResetOptions {
         seed,
@@ -205,11 +208,17 @@ fn run_episode(
         maze_seed: world.seed,
         index,
         collided: summary.collided,
-        poses: env.trace().unwrap_or(&[]).iter().map(pose3).collect(),
+        poses: env
+            .recording()
+            .and_then(Recording::trace)
+            .unwrap_or(&[])
+            .iter()
+            .map(pose3)
+            .collect(),
         readings_at,
     });
     let moves = if record_trajectory {
-        env.moves().cloned()
+        env.recording().and_then(Recording::moves).cloned()
     } else {
         None
     };

@@ -8,7 +8,7 @@ use crate::coverage::CoverageGrid;
 use crate::detect::{to_mm, FaultDetector, SensorDetection, XiMode};
 use crate::faults::{FaultSpec, FaultState, N_SENSORS};
 use crate::geom::Pose;
-use crate::record::{MoveKind, MoveLog, MoveRecord};
+use crate::record::{MoveKind, MoveRecord, Recorder, Recording};
 use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
 use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
@@ -79,8 +79,7 @@ pub struct Env {
     pub(super) coverage: CoverageGrid,
     map: Option<CoverageGrid>,
     pub(super) last: Step,
-    trace: Option<Vec<Pose>>,
-    moves: Option<Box<MoveLog>>,
+    recorder: Option<Box<dyn Recorder>>,
     tally: StepTally,
 }
 
@@ -144,8 +143,7 @@ impl Env {
             coverage,
             map: None,
             last: zero_step,
-            trace: None,
-            moves: None,
+            recorder: None,
             tally: StepTally::default(),
             cfg,
         };
@@ -192,25 +190,21 @@ impl Env {
         });
     }
 
-    /// Turns recording of the pose at every integration piece on or off (for trajectory
-    /// figures); off by default.
-    pub fn set_record_trace(&mut self, on: bool) {
-        if on != self.trace.is_some() {
-            self.trace = on.then(Vec::new);
-        }
+    /// Sets the observer of the following episodes' motion (`None`: nothing is recorded,
+    /// the default). The recorder is told about the next reset, every integration piece and
+    /// every move's end; [`Recording`] records the poses and the move log.
+    pub fn set_recorder(&mut self, recorder: Option<Box<dyn Recorder>>) {
+        self.recorder = recorder;
     }
 
-    /// Turns the move log (poses every [`crate::record::SAMPLE_SECONDS`], readings,
-    /// commands and rewards of every move, for replays) on or off; off by default.
-    pub fn set_record_moves(&mut self, on: bool) {
-        if on != self.moves.is_some() {
-            self.moves = on.then(Box::default);
-        }
+    /// The recorder, if one is set.
+    pub fn recorder(&self) -> Option<&dyn Recorder> {
+        self.recorder.as_deref()
     }
 
-    /// The move log of the current episode, if recording.
-    pub fn moves(&self) -> Option<&MoveLog> {
-        self.moves.as_deref()
+    /// The recorder as the workspace's [`Recording`], if it is one.
+    pub fn recording(&self) -> Option<&Recording> {
+        self.recorder()?.as_any().downcast_ref()
     }
 
     /// The fine coverage map of the current episode, if recorded.
@@ -237,11 +231,6 @@ impl Env {
     /// The reward coverage grid λ of the current episode.
     pub fn coverage(&self) -> &CoverageGrid {
         &self.coverage
-    }
-
-    /// The recorded poses of the current episode, if recording.
-    pub fn trace(&self) -> Option<&[Pose]> {
-        self.trace.as_deref()
     }
 
     /// The pose the current episode started from.
@@ -341,12 +330,8 @@ impl Env {
             m.reset(bounds);
             m.mark_point(pose.position());
         }
-        if let Some(t) = &mut self.trace {
-            t.clear();
-            t.push(pose);
-        }
-        if let Some(log) = self.moves.as_deref_mut() {
-            log.restart(pose, self.coverage.visits().len());
+        if let Some(r) = self.recorder.as_deref_mut() {
+            r.start(pose, self.coverage.visits().len());
         }
         self.tally = StepTally::begin(self.progress());
         let (observation, info) = self.observe([0, 0], 0.0, [0, 0], false, true);
@@ -357,7 +342,7 @@ impl Env {
             truncated: false,
             info,
         };
-        if self.moves.is_some() {
+        if self.recorder.is_some() {
             self.record_move(MoveKind::Start, [0, 0], 0.0);
         }
         Ok(observation)
@@ -422,7 +407,7 @@ impl Env {
             truncated,
             info,
         };
-        if self.moves.is_some() {
+        if self.recorder.is_some() {
             let kind = if policy_step {
                 MoveKind::PolicyStep
             } else {
@@ -434,9 +419,9 @@ impl Env {
         self.last
     }
 
-    /// Appends the last step to the move log.
+    /// Tells the recorder about the last step.
     fn record_move(&mut self, kind: MoveKind, command: [i32; 2], seconds: f64) {
-        let Some(log) = self.moves.as_deref_mut() else {
+        let Some(recorder) = self.recorder.as_deref_mut() else {
             return;
         };
         let s = &self.last;
@@ -455,7 +440,7 @@ impl Env {
             collided: s.info.collided,
             samples_end: 0,
         };
-        log.finish_move(record, self.coverage.visits());
+        recorder.finish_move(record, self.coverage.visits());
     }
 
     /// Moves the robot for `seconds` with `cmd`. Updates the pose, wheel speeds, distance
@@ -468,8 +453,7 @@ impl Env {
         let scratch = &mut self.scratch;
         let coverage = &mut self.coverage;
         let map = &mut self.map;
-        let trace = &mut self.trace;
-        let mut log = self.moves.as_deref_mut();
+        let mut recorder = self.recorder.as_deref_mut();
         let mut pose = self.state.pose;
         let mut collided = false;
         let mut distance = 0.0;
@@ -491,8 +475,8 @@ impl Env {
                     }
                     None => (path, end, piece.duration),
                 };
-                if let Some(log) = log.as_deref_mut() {
-                    log.sample_piece(&pose, piece.speeds, robot.axle_track, dt);
+                if let Some(r) = recorder.as_deref_mut() {
+                    r.piece(&pose, &end, piece.speeds, robot.axle_track, dt);
                 }
                 distance += path.length();
                 wheel_dist[0] += piece.speeds[0] * dt;
@@ -504,9 +488,6 @@ impl Env {
                     m.mark_arc(&path, from, to);
                 }
                 pose = end;
-                if let Some(t) = trace {
-                    t.push(pose);
-                }
                 !collided
             },
         );
