@@ -12,6 +12,7 @@
 //! | [`report`] | the data, figures and HTML page of `ftnav reproduce`, and its findings in words ([`report::summary`]) |
 //! | [`results`] | the per-(policy, fault) summaries of `results.json` and `episodes.csv` |
 //! | [`figures`] | histograms, box plots, coverage maps, trajectories, training curves, survival beside coverage, survival against coverage, the policies × faults grid (SVG + PNG) |
+//! | [`samples`] | sample inputs of the figures (a small world, made-up entries), shared by the figure tests and the gallery example |
 //! | [`html`] | the self-contained HTML report (first screen, folded blocks, sortable and filterable tables) |
 //! | [`replay`] | recorded episodes (`replay.json`) and the interactive replay viewer |
 
@@ -24,4 +25,5 @@ pub mod replay;
 pub mod report;
 pub mod reproduction;
 pub mod results;
+pub mod samples;
 pub mod stats;
