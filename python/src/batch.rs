@@ -3,6 +3,7 @@
 
 use crate::common::arg_error;
 use crate::runner::FT_OBS;
+use ftnav_sim::sensor::N_SENSORS;
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::PyByteArray;
@@ -25,7 +26,7 @@ pub struct Out {
     /// Cells of the reward grid visited.
     pub coverage_cells: u32,
     /// ξ (right, front, left).
-    pub working: [bool; 3],
+    pub working: [bool; N_SENSORS],
     /// Policy steps completed.
     pub step: u32,
     /// The episode's simulator seed.
@@ -44,7 +45,7 @@ impl Default for Out {
             pose: [0.0; 3],
             distance: 0.0,
             coverage_cells: 0,
-            working: [false; 3],
+            working: [false; N_SENSORS],
             step: 0,
             episode_seed: 0,
             scenario: 0,

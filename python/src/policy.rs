@@ -10,6 +10,7 @@ use ftnav_learn::policy::reactive::Reactive;
 use ftnav_learn::policy::simple::MAX_COMMAND;
 use ftnav_learn::policy::{Named, Policy};
 use ftnav_sim::env::Observation;
+use ftnav_sim::sensor::N_SENSORS;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyBytes, PyDict, PyTuple};
@@ -265,7 +266,7 @@ fn observation(values: &[f64]) -> PyResult<Observation> {
             range_deltas: [values[3], values[4], values[5]],
             encoders: [enc(values[6]), enc(values[7])],
             compass: 0.0,
-            working: [true; 3],
+            working: [true; N_SENSORS],
         }),
         13 => Ok(Observation {
             working: [values[0] > 0.5, values[1] > 0.5, values[2] > 0.5],

@@ -7,6 +7,7 @@
 //! layout (`#[repr(C)]`, same field types and order), and the state buffer is at least
 //! `ftnav_state_size()` bytes, 8-byte aligned.
 
+use ftnav_sim::sensor::N_SENSORS;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::Path;
 use std::sync::Arc;
@@ -16,9 +17,9 @@ use std::sync::Arc;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CObservation {
     /// Ranges in metres: right, front, left.
-    pub ranges_m: [f32; 3],
+    pub ranges_m: [f32; N_SENSORS],
     /// Working mask: right, front, left.
-    pub working: [u8; 3],
+    pub working: [u8; N_SENSORS],
     /// Encoder speeds (left, right), motor units.
     pub encoders: [f32; 2],
     /// Compass heading, radians.
@@ -228,12 +229,12 @@ impl CDetector {
     /// `ftnav_detector_update`: ξ̂ after one reading.
     pub fn update(
         &mut self,
-        readings_mm: [u32; 3],
+        readings_mm: [u32; N_SENSORS],
         left: i16,
         right: i16,
         held_ms: u32,
-    ) -> [u8; 3] {
-        let mut trusted = [0u8; 3];
+    ) -> [u8; N_SENSORS] {
+        let mut trusted = [0u8; N_SENSORS];
         // SAFETY: as in `reset_state`; the arrays have three elements, as the C expects.
         unsafe {
             (self.update)(

@@ -13,6 +13,7 @@ use ftnav_sim::env::{Env, Observation, ResetOptions, SimConfig, Step};
 use ftnav_sim::faults::FaultScenario;
 use ftnav_sim::rng::derive_seed;
 use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::sensor::N_SENSORS;
 use std::sync::Arc;
 
 /// The evaluation protocol's defaults: the fixed test maze and the master seed.
@@ -189,13 +190,13 @@ pub struct DetectorCall {
     /// Forget everything before this reading (the first reading of an episode).
     pub reset: bool,
     /// The readings, whole millimetres (right, front, left).
-    pub readings_mm: [u32; 3],
+    pub readings_mm: [u32; N_SENSORS],
     /// The command held since the previous reading (left, right).
     pub command: [i32; 2],
     /// How long it was held, milliseconds.
     pub held_ms: u32,
     /// The simulator's ξ̂ after this reading (`true` = trusted).
-    pub trusted: [bool; 3],
+    pub trusted: [bool; N_SENSORS],
 }
 
 /// The scenarios of the recorded detector inputs: every way the detector's flags rise and

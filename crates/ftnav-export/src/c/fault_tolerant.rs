@@ -8,6 +8,7 @@ use ftnav_learn::policy::fault_tolerant::{
     STATE,
 };
 use ftnav_learn::policy::simple::MAX_COMMAND;
+use ftnav_sim::sensor::N_SENSORS;
 use std::fmt::Write;
 
 /// Inputs of one reading in the generated fusion layer: o (3, right, front, left), sin θ,
@@ -45,7 +46,7 @@ pub(super) fn fold_fusion(layer: &Layer, weights: &[f64]) -> FoldedFusion {
     let mut reading = Vec::with_capacity(READINGS * n_out * FOLDED_INPUTS);
     for k in 0..READINGS {
         for unit in 0..n_out {
-            for i in 0..3 {
+            for i in 0..N_SENSORS {
                 let next = if k + 1 < READINGS {
                     w(unit, k + 1, d + i)
                 } else {
@@ -60,14 +61,14 @@ pub(super) fn fold_fusion(layer: &Layer, weights: &[f64]) -> FoldedFusion {
         }
     }
     let reference = (0..n_out)
-        .flat_map(|unit| (0..3).map(move |i| -w(unit, 0, d + i)))
+        .flat_map(|unit| (0..N_SENSORS).map(move |i| -w(unit, 0, d + i)))
         .collect();
     let mut constant = Vec::with_capacity(READINGS * MASKS * n_out);
     for k in 0..READINGS {
         for mask in 0..MASKS {
             for unit in 0..n_out {
                 let mut c = if k == 0 { bias(unit) } else { 0.0 };
-                for i in (0..3).filter(|i| mask >> i & 1 == 1) {
+                for i in (0..N_SENSORS).filter(|i| mask >> i & 1 == 1) {
                     c += w(unit, k, xi + i);
                 }
                 constant.push(c);

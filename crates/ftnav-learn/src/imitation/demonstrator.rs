@@ -37,11 +37,7 @@ use crate::policy::fault_tolerant::{
 use crate::policy::Policy;
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;
-
-/// Index of the right, front and left sensor in an observation.
-const RIGHT: usize = 0;
-const FRONT: usize = 1;
-const LEFT: usize = 2;
+use ftnav_sim::sensor::{FRONT, LEFT, N_SENSORS, RIGHT};
 /// Wheel speed of the scanning turns, motor units (the motors' maximum).
 const SCAN_TURN: i32 = 50;
 /// Range, metres, above which a direction looked at by a scan counts as clear (the forward
@@ -60,11 +56,11 @@ pub const TURN_SPEED: i32 = 20;
 pub const CLEAR_ONE_SIDED_M: f64 = 0.45;
 
 /// Whether the front and exactly one side are not trusted: one side is left to scan.
-fn one_sided(working: [bool; 3]) -> bool {
+fn one_sided(working: [bool; N_SENSORS]) -> bool {
     !working[FRONT] && working[RIGHT] != working[LEFT]
 }
 
-fn clear_m(working: [bool; 3]) -> f64 {
+fn clear_m(working: [bool; N_SENSORS]) -> f64 {
     if one_sided(working) {
         CLEAR_ONE_SIDED_M
     } else {
@@ -147,7 +143,7 @@ impl ScanningDemonstrator {
     /// The movement after a step with the front trusted, and what the next step does.
     fn cruise_movement(
         &mut self,
-        working: [bool; 3],
+        working: [bool; N_SENSORS],
         readings: &[Observation; READINGS],
         max_range: f64,
         speed_per_unit: f64,
@@ -195,7 +191,7 @@ impl ScanningDemonstrator {
     /// The perception moves of the next step, the sensor that judges the scan (when the
     /// front is dead), the movement when the direction is not clear, and whether the step
     /// only turns back.
-    fn plan(&self, working: [bool; 3]) -> ([WheelCommand; READINGS], usize, usize, bool) {
+    fn plan(&self, working: [bool; N_SENSORS]) -> ([WheelCommand; READINGS], usize, usize, bool) {
         let left = WheelCommand::new(-SCAN_TURN, SCAN_TURN);
         let right = WheelCommand::new(SCAN_TURN, -SCAN_TURN);
         let one_sided = one_sided(working);

@@ -17,6 +17,7 @@
 use super::interface::Policy;
 use ftnav_sim::env::Observation;
 use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::sensor::N_SENSORS;
 use serde::{Deserialize, Serialize};
 
 /// The policy's name on the command line and in results.
@@ -62,7 +63,7 @@ pub struct Braitenberg {
 
 impl Braitenberg {
     /// The wheel command for readings in centimetres, `[u1 (right), u2 (front), u3 (left)]`.
-    pub fn command_for(&self, u_cm: [f64; 3]) -> WheelCommand {
+    pub fn command_for(&self, u_cm: [f64; N_SENSORS]) -> WheelCommand {
         let p = &self.params;
         let [u1, u2, u3] = u_cm;
         let front = -p.beta_front * (u2 - p.u_max) / p.u_max;

@@ -23,6 +23,7 @@
 use super::interface::Policy;
 use ftnav_sim::env::Observation;
 use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::sensor::N_SENSORS;
 use serde::{Deserialize, Serialize};
 
 /// The policy's name on the command line and in results.
@@ -129,7 +130,7 @@ pub struct Reactive {
 impl Reactive {
     /// The readings (metres; right, front, left) the rules act on: the current ones, with
     /// a sudden rise replaced by the previous reading.
-    pub fn filtered_ranges(&self, observation: &Observation) -> [f64; 3] {
+    pub fn filtered_ranges(&self, observation: &Observation) -> [f64; N_SENSORS] {
         let p = &self.params;
         std::array::from_fn(|i| {
             let now = observation.ranges[i] * p.max_range;
@@ -149,7 +150,7 @@ impl Reactive {
     }
 
     /// The wheel command for filtered readings in metres, `[right, front, left]`.
-    pub fn command_for(&self, ranges: [f64; 3]) -> WheelCommand {
+    pub fn command_for(&self, ranges: [f64; N_SENSORS]) -> WheelCommand {
         let p = &self.params;
         let [right, front, left] = ranges;
         let spin = right.min(left) < p.spin_side_distance;

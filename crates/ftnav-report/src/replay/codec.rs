@@ -23,6 +23,7 @@ use flate2::read::GzDecoder;
 use flate2::write::GzEncoder;
 use flate2::Compression;
 use ftnav_sim::record::{MoveKind, MoveLog};
+use ftnav_sim::sensor::N_SENSORS;
 use std::io::{Read, Write};
 
 /// First word of an episode's data ("RPL1").
@@ -128,9 +129,9 @@ pub struct DecodedMove {
     /// Ended in a collision.
     pub collided: bool,
     /// Working mask ξ the policy saw (right, front, left): the truth or the detector's ξ̂.
-    pub working: [bool; 3],
+    pub working: [bool; N_SENSORS],
     /// The true ξ (right, front, left).
-    pub true_working: [bool; 3],
+    pub true_working: [bool; N_SENSORS],
     /// Seconds moved.
     pub seconds: f64,
     /// Reward.
@@ -138,9 +139,9 @@ pub struct DecodedMove {
     /// Σλ after the move.
     pub coverage_cells: u32,
     /// Readings, metres.
-    pub readings: [f64; 3],
+    pub readings: [f64; N_SENSORS],
     /// True ranges, metres.
-    pub true_ranges: [f64; 3],
+    pub true_ranges: [f64; N_SENSORS],
     /// Pose `[x, y, θ]` at the end of the move (θ unwrapped).
     pub pose: [f64; 3],
     /// One past the move's last sample.

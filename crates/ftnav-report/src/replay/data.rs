@@ -5,7 +5,7 @@ use super::error::ReplayError;
 use ftnav_learn::eval::{EvalWorld, ScenarioResult};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::record::SAMPLE_SECONDS;
-use ftnav_sim::sensor::SENSOR_OFFSETS;
+use ftnav_sim::sensor::{N_SENSORS, SENSOR_OFFSETS};
 use ftnav_sim::World;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -29,7 +29,7 @@ pub struct ReplayRobot {
     /// Maximum range, metres.
     pub max_range: f64,
     /// Bearing of each sensor from the heading (right, front, left), radians.
-    pub bearings: [f64; 3],
+    pub bearings: [f64; N_SENSORS],
 }
 
 /// A world episodes run in.

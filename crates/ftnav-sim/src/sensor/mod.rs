@@ -33,13 +33,25 @@ use std::f64::consts::FRAC_PI_2;
 /// Number of ultrasonic sensors on the robot.
 pub const N_SENSORS: usize = 3;
 
+/// Index of the right sensor (u1) in readings, masks and per-sensor arrays.
+pub const RIGHT: usize = 0;
+/// Index of the front sensor (u2).
+pub const FRONT: usize = 1;
+/// Index of the left sensor (u3).
+pub const LEFT: usize = 2;
+
 /// Mounting angle of each sensor relative to the heading (radians), in the project's order
 /// u1 = right, u2 = front, u3 = left.
 pub const SENSOR_OFFSETS: [f64; N_SENSORS] = [-FRAC_PI_2, 0.0, FRAC_PI_2];
 
 /// The three sensor cones of a robot at `pose`, in the order right, front, left (u1, u2,
 /// u3). Each apex is `mount_radius` from the robot centre along the sensor's direction.
-pub fn robot_cones(pose: &Pose, mount_radius: f64, half_angle: f64, max_range: f64) -> [Cone; 3] {
+pub fn robot_cones(
+    pose: &Pose,
+    mount_radius: f64,
+    half_angle: f64,
+    max_range: f64,
+) -> [Cone; N_SENSORS] {
     SensorRig::from_parts(mount_radius, half_angle, max_range).cones(pose)
 }
 
@@ -84,15 +96,20 @@ impl SensorRig {
     }
 
     /// The three cones at `pose`: right, front, left.
-    pub fn cones(&self, pose: &Pose) -> [Cone; 3] {
+    pub fn cones(&self, pose: &Pose) -> [Cone; N_SENSORS] {
         let h = Vec2::from_angle(pose.theta);
         std::array::from_fn(|i| self.cone(pose, h, i))
     }
 
     /// The exact true readings at `pose`: right, front, left.
-    pub fn true_ranges(&self, world: &World, pose: &Pose, scratch: &mut QueryScratch) -> [f64; 3] {
+    pub fn true_ranges(
+        &self,
+        world: &World,
+        pose: &Pose,
+        scratch: &mut QueryScratch,
+    ) -> [f64; N_SENSORS] {
         let h = Vec2::from_angle(pose.theta);
-        let mut out = [0.0; 3];
+        let mut out = [0.0; N_SENSORS];
         for (i, r) in out.iter_mut().enumerate() {
             *r = cone_range(world, &self.cone(pose, h, i), scratch);
         }
@@ -129,7 +146,7 @@ pub fn true_ranges(
     cfg: &SensorConfig,
     robot_radius: f64,
     scratch: &mut QueryScratch,
-) -> [f64; 3] {
+) -> [f64; N_SENSORS] {
     SensorRig::new(cfg, robot_radius).true_ranges(world, pose, scratch)
 }
 
