@@ -67,6 +67,7 @@ struct OptimizerReport {
 
 #[derive(Debug, Serialize)]
 struct OptimizerTimes {
+    /// Separable, n = the simple policy's parameter count (1122).
     sep_n1122: f64,
     sep_n2500: f64,
     full_n1122: f64,
@@ -147,11 +148,13 @@ pub fn run(args: &BenchArgs) -> CliResult {
         });
     }
     if args.sections.contains(&BenchSection::Optimizer) {
+        // The simple policy's parameter count (the field names keep the paper's 1122).
+        let simple_n = Architecture::Simple.parameter_count();
         report.optimizer = Some(OptimizerReport {
             optimizer_seconds_per_generation: OptimizerTimes {
-                sep_n1122: seconds_per_generation(Mode::Separable, 1122, 200),
+                sep_n1122: seconds_per_generation(Mode::Separable, simple_n, 200),
                 sep_n2500: seconds_per_generation(Mode::Separable, 2500, 200),
-                full_n1122: seconds_per_generation(Mode::Full, 1122, 26),
+                full_n1122: seconds_per_generation(Mode::Full, simple_n, 26),
                 full_n2500: seconds_per_generation(Mode::Full, 2500, 30),
             },
         });
@@ -249,6 +252,7 @@ fn print_report(report: &BenchReport, threads: usize) {
     }
     if let Some(o) = &report.optimizer {
         let t = &o.optimizer_seconds_per_generation;
-        println!("  CMA-ES ask+tell per generation: sep n=1122 {:.5} s, sep n=2500 {:.5} s, full n=1122 {:.4} s, full n=2500 {:.4} s", t.sep_n1122, t.sep_n2500, t.full_n1122, t.full_n2500);
+        let n = Architecture::Simple.parameter_count();
+        println!("  CMA-ES ask+tell per generation: sep n={n} {:.5} s, sep n=2500 {:.5} s, full n={n} {:.4} s, full n=2500 {:.4} s", t.sep_n1122, t.sep_n2500, t.full_n1122, t.full_n2500);
     }
 }
