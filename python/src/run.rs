@@ -204,27 +204,12 @@ pub fn train(
 
 /// The architecture of a name; errors name `policy`.
 fn architecture(name: &str) -> PyResult<Architecture> {
-    match name {
-        "simple" => Ok(Architecture::Simple),
-        "fault-tolerant" => Ok(Architecture::FaultTolerant),
-        other => Err(arg_error(
-            "policy",
-            format!("unknown architecture `{other}`; valid: simple, fault-tolerant"),
-        )),
-    }
+    name.parse().map_err(|e| arg_error("policy", e))
 }
 
 /// The preset of a name; errors name `preset`.
 fn preset_named(name: &str) -> PyResult<Preset> {
-    Preset::parse(name).ok_or_else(|| {
-        arg_error(
-            "preset",
-            format!(
-                "unknown preset `{name}`; valid: {}",
-                Preset::ALL.map(Preset::name).join(", ")
-            ),
-        )
-    })
+    name.parse().map_err(|e| arg_error("preset", e))
 }
 
 /// Fault scenarios by name, weight 1 each; errors name `faults`.

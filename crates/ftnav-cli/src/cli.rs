@@ -1,8 +1,15 @@
 //! The command line: every flag, its default and its help text.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
+use ftnav_learn::cmaes::Mode;
+use ftnav_learn::policy::file::Architecture;
+use ftnav_learn::preset::Preset;
+use ftnav_learn::run::ScalingKind;
 use ftnav_learn::train::limits::{MAX_GAIN, MAX_GENERATIONS, MAX_RESTARTS, MAX_SIGMA};
+use ftnav_learn::train::{FaultSampling, SearchStart};
 use std::path::PathBuf;
+use std::str::FromStr;
 
 /// Learn and test fault-tolerant navigation behaviours for small robots.
 ///
@@ -35,7 +42,7 @@ pub enum Command {
     /// Writes DIR/policy.json, DIR/training.csv and, every few generations, an atomic
     /// DIR/checkpoint.json; `ftnav train --resume DIR` continues an interrupted run and ends
     /// bit-identical to an uninterrupted one. Ctrl-C writes a checkpoint and stops.
-    Train(TrainArgs),
+    Train(Box<TrainArgs>),
     /// Reproduce the paper's experiments end to end and write an HTML report.
     ///
     /// Trains both learned policies under both training presets, `ftnav` (the default)
@@ -196,73 +203,14 @@ pub fn positive_f64(hi: f64) -> impl Fn(&str) -> Result<f64, String> + Clone + S
     }
 }
 
-/// Covariance model of CMA-ES.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum OptimizerArg {
-    /// Separable (diagonal) CMA-ES: the default for networks.
-    Sep,
-    /// Full-covariance CMA-ES (the paper's algorithm).
-    Full,
-}
-
-/// Spread of the initial search over the network's parameters.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum SearchScalingArg {
-    /// Every weight and bias starts with standard deviation σ (C = I).
-    Uniform,
-    /// Weights start with σ · gain / √fan-in (see --search-gain), first-layer weights
-    /// divided by their input's typical magnitude; biases with σ.
-    FanIn,
-}
-
-/// How training episodes draw their fault scenarios.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum FaultSamplingArg {
-    /// Each episode independently (the paper).
-    Independent,
-    /// Every scenario gets its share of each generation's episodes.
-    Stratified,
-}
-
-/// Where every main-phase run's search starts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum StartArg {
-    /// All weights 0 (the paper).
-    Origin,
-    /// A hand-written demonstrator cloned into the network: the scanning controller for
-    /// the fault-tolerant policy, the reactive controller for the simple one (see
-    /// docs/DECISIONS.md, "Imitation start").
-    Imitation,
-}
-
-/// Which network to train.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ArchitectureArg {
-    /// The simple end-to-end policy (1,122 weights).
-    Simple,
-    /// The modular fault-tolerant policy (2,590 weights).
-    FaultTolerant,
-}
-
-/// A training preset (see docs/DECISIONS.md).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PresetArg {
-    /// ftnav's configuration, which trains the learned policies to explore while avoiding
-    /// walls (default).
-    Ftnav,
-    /// The paper's configuration: SPEC §5's reward and §7's training settings.
-    Paper,
-}
-
-impl PresetArg {
-    /// The library's preset.
-    pub fn preset(self) -> ftnav_learn::preset::Preset {
-        use ftnav_learn::preset::Preset;
-        match self {
-            PresetArg::Ftnav => Preset::Ftnav,
-            PresetArg::Paper => Preset::Paper,
-        }
-    }
+/// A value parser over a library type read with its `FromStr`: `--help` lists `names` (the
+/// type's names), and a value that is none of them is refused with the flag and the names.
+pub fn named<T>(names: &'static [&'static str]) -> impl TypedValueParser<Value = T>
+where
+    T: FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::error::Error + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(names.iter().copied()).try_map(|s| s.parse::<T>())
 }
 
 /// Options of `ftnav train`.
@@ -272,12 +220,15 @@ impl PresetArg {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct TrainArgs {
-    /// The network to train.
-    #[arg(long, value_enum, required_unless_present = "resume")]
-    pub policy: Option<ArchitectureArg>,
-    /// The training preset: `ftnav` (default) or `paper`.
-    #[arg(long, value_enum, default_value_t = PresetArg::Ftnav)]
-    pub preset: PresetArg,
+    /// The network to train: the simple end-to-end policy (1,122 weights) or the modular
+    /// fault-tolerant policy (2,590 weights).
+    #[arg(long, value_parser = named::<Architecture>(&Architecture::NAMES), required_unless_present = "resume")]
+    pub policy: Option<Architecture>,
+    /// The training preset: `ftnav` (default), ftnav's configuration, which trains the
+    /// learned policies to explore while avoiding walls, or `paper`, SPEC §5's reward and
+    /// §7's training settings (see docs/DECISIONS.md).
+    #[arg(long, value_parser = named::<Preset>(&Preset::NAMES), default_value = Preset::default().name())]
+    pub preset: Preset,
     /// Where the policy's working-sensor flags ξ come from in training: `detected` (the
     /// online fault detector) or `oracle` (the simulator's truth). Default: the preset's
     /// (`detected` for the `ftnav` fault-tolerant policy, `oracle` for the others; see
@@ -291,13 +242,16 @@ pub struct TrainArgs {
     /// most 10,000,000).
     #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
     pub fine_tune: Option<u64>,
-    /// Covariance model (default: sep).
-    #[arg(long, value_enum)]
-    pub optimizer: Option<OptimizerArg>,
-    /// Spread of the initial search over the parameters (default: fan-in; see
-    /// docs/DECISIONS.md).
-    #[arg(long, value_enum)]
-    pub search_scaling: Option<SearchScalingArg>,
+    /// Covariance model of CMA-ES: `sep`, separable (diagonal), the default for networks,
+    /// or `full`, full covariance (the paper's algorithm).
+    #[arg(long, value_parser = named::<Mode>(&Mode::NAMES))]
+    pub optimizer: Option<Mode>,
+    /// Spread of the initial search over the parameters (see docs/DECISIONS.md):
+    /// `uniform`, every weight and bias starts with standard deviation σ (C = I), or
+    /// `fan-in` (default), weights start with σ · gain / √fan-in (see --search-gain),
+    /// first-layer weights divided by their input's typical magnitude, biases with σ.
+    #[arg(long, value_parser = named::<ScalingKind>(&ScalingKind::NAMES))]
+    pub search_scaling: Option<ScalingKind>,
     /// Gain of the fan-in scaling: a weight with fan-in k starts with σ · gain / √k
     /// (default 2; in (0, 1000]).
     #[arg(long, value_name = "G", value_parser = positive_f64(MAX_GAIN))]
@@ -319,10 +273,11 @@ pub struct TrainArgs {
     /// none for the simple policy, the seven masks for the fault-tolerant one).
     #[arg(long, value_name = "LIST")]
     pub faults: Option<String>,
-    /// How a generation's episodes draw their fault scenarios: independently (the
-    /// paper), or stratified so that every scenario gets its share of every generation.
-    #[arg(long, value_enum)]
-    pub fault_sampling: Option<FaultSamplingArg>,
+    /// How a generation's episodes draw their fault scenarios: `independent`, each
+    /// episode independently (the paper), or `stratified`, so that every scenario gets its
+    /// share of every generation.
+    #[arg(long, value_parser = named::<FaultSampling>(&FaultSampling::NAMES))]
+    pub fault_sampling: Option<FaultSampling>,
     /// A curriculum: the first N generations of every main-phase run train on
     /// --warmup-faults (default `none`) before --faults take over.
     #[arg(long, value_name = "N", value_parser = u64_in(0, MAX_GENERATIONS))]
@@ -330,12 +285,13 @@ pub struct TrainArgs {
     /// Fault scenarios of the warm-up generations, comma-separated, uniformly.
     #[arg(long, value_name = "LIST", requires = "warmup")]
     pub warmup_faults: Option<String>,
-    /// Where the search starts: the origin (the paper), or a hand-written demonstrator
-    /// cloned into the network by supervised learning (the scanning controller for the
-    /// fault-tolerant policy, the reactive one for the simple policy; default settings;
-    /// the run's seed draws its episodes and initial weights).
-    #[arg(long, value_enum)]
-    pub start: Option<StartArg>,
+    /// Where the search starts: `origin`, all weights 0 (the paper), or `imitation`, a
+    /// hand-written demonstrator cloned into the network by supervised learning (the
+    /// scanning controller for the fault-tolerant policy, the reactive one for the simple
+    /// policy; default settings; the run's seed draws its episodes and initial weights; see
+    /// docs/DECISIONS.md, "Imitation start").
+    #[arg(long, value_parser = named::<SearchStart>(&SearchStart::NAMES))]
+    pub start: Option<SearchStart>,
     /// Further independent main-phase runs; the best by validation is fine-tuned (at
     /// most 1000).
     #[arg(long, value_name = "N", value_parser = u32_in(0, MAX_RESTARTS as u32))]
@@ -382,9 +338,11 @@ pub struct ReproduceArgs {
     /// Use the shipped trained policies instead of training.
     #[arg(long)]
     pub pretrained: bool,
-    /// Only this training preset's policies (default: both, `ftnav` and `paper`).
-    #[arg(long, value_enum)]
-    pub preset: Option<PresetArg>,
+    /// Only this training preset's policies (default: both): `ftnav`, ftnav's
+    /// configuration, which trains the learned policies to explore while avoiding walls, or
+    /// `paper`, SPEC §5's reward and §7's training settings.
+    #[arg(long, value_parser = named::<Preset>(&Preset::NAMES))]
+    pub preset: Option<Preset>,
     /// Output folder (created if missing). Training resumes from DIR/train if present.
     #[arg(long, value_name = "DIR", default_value = "reproduce")]
     pub out: PathBuf,

@@ -21,8 +21,10 @@ use crate::train::{FaultSampling, SearchStart, TrainConfig};
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
+use ftnav_sim::names::{by_name, UnknownName};
 use ftnav_sim::reward::RewardConfig;
 use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 
 /// Generations of each of the `ftnav` preset's four tuning runs of the simple policy.
 const SIMPLE_TUNING_GENERATIONS: u64 = 100;
@@ -89,17 +91,12 @@ impl Preset {
     /// Every preset, the default first.
     pub const ALL: [Preset; 2] = [Preset::Ftnav, Preset::Paper];
 
+    /// The presets' names ([`Preset::name`]), in [`Preset::ALL`] order.
+    pub const NAMES: [&'static str; 2] = ["ftnav", "paper"];
+
     /// The name on the command line and in results.
     pub fn name(self) -> &'static str {
-        match self {
-            Preset::Ftnav => "ftnav",
-            Preset::Paper => "paper",
-        }
-    }
-
-    /// The preset of a name.
-    pub fn parse(name: &str) -> Option<Preset> {
-        Preset::ALL.into_iter().find(|p| p.name() == name)
+        Preset::NAMES[self as usize]
     }
 
     /// The name of the preset's shipped policy of an architecture: `simple` and
@@ -235,6 +232,15 @@ impl Preset {
     }
 }
 
+impl FromStr for Preset {
+    type Err = UnknownName;
+
+    /// The preset of a name in [`Preset::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name("preset", &Preset::NAMES, &Preset::ALL, name)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -291,7 +297,7 @@ mod tests {
     fn names_round_trip_and_policy_names_are_distinct() {
         let mut names = Vec::new();
         for p in Preset::ALL {
-            assert_eq!(Preset::parse(p.name()), Some(p));
+            assert_eq!(p.name().parse(), Ok(p));
             for arch in [Architecture::Simple, Architecture::FaultTolerant] {
                 names.push(p.policy_name(arch));
             }
@@ -299,7 +305,10 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), 4);
-        assert_eq!(Preset::parse("Paper"), None);
+        assert_eq!(
+            "Paper".parse::<Preset>().unwrap_err().to_string(),
+            "unknown preset `Paper`; valid: ftnav, paper"
+        );
         assert_eq!(Preset::default(), Preset::Ftnav);
     }
 

@@ -19,6 +19,7 @@
 //! | [`reward`] | the reward of every move (SPEC §5), its optional shaping terms and collision penalty, the presets' rewards as named constructors |
 //! | [`check`] | configuration errors, the range checks of every configuration struct, TOML loading |
 //! | [`config`] | the simulator's configuration (`SimConfig`, `EpisodeConfig`) over the parts' configurations |
+//! | [`names`] | reading the named types' names back (`FromStr`) and the error of an unknown name |
 //! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |
@@ -35,6 +36,7 @@ pub mod env;
 pub mod faults;
 pub mod files;
 pub mod geom;
+pub mod names;
 pub mod record;
 pub mod reward;
 pub mod rng;

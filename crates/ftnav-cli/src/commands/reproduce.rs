@@ -63,7 +63,7 @@ impl Host for Cli<'_> {
 
 /// Runs `ftnav reproduce`.
 pub fn run(args: &ReproduceArgs) -> CliResult {
-    let presets: Vec<Preset> = args.preset.iter().map(|p| p.preset()).collect();
+    let presets: Vec<Preset> = args.preset.into_iter().collect();
     let study = Study::new(args.quick, args.seed, &presets);
     prepare_out_dir(&args.out)?;
     let mut host = Cli {

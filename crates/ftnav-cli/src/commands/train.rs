@@ -2,20 +2,16 @@
 
 use super::common::{config_overrides, prepare_out_dir, run_error, thread_pool};
 use super::eval::parse_faults;
-use crate::cli::{
-    ArchitectureArg, FaultSamplingArg, OptimizerArg, SearchScalingArg, StartArg, TrainArgs,
-};
+use crate::cli::TrainArgs;
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, write_files_atomic, write_json};
 use crate::progress;
-use ftnav_learn::cmaes::Mode;
-use ftnav_learn::imitation::ImitationConfig;
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::run::{
-    checkpoint_files, ScalingKind, SimOverrides, TrainOverrides, TrainSpec, TrainStart,
-    CHECKPOINT_FILE, HISTORY_FILE, POLICY_FILE,
+    checkpoint_files, SimOverrides, TrainOverrides, TrainSpec, TrainStart, CHECKPOINT_FILE,
+    HISTORY_FILE, POLICY_FILE,
 };
-use ftnav_learn::train::{FaultSampling, SearchStart, Trainer, Warmup};
+use ftnav_learn::train::{Trainer, Warmup};
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::faults::WeightedScenario;
 use std::path::Path;
@@ -55,8 +51,7 @@ pub fn policy_file(trainer: &Trainer) -> Option<PolicyFile> {
 /// and `--config` over them.
 fn train_spec(args: &TrainArgs) -> CliResult<TrainSpec> {
     let architecture = match args.policy {
-        Some(ArchitectureArg::Simple) => Architecture::Simple,
-        Some(ArchitectureArg::FaultTolerant) => Architecture::FaultTolerant,
+        Some(a) => a,
         None => {
             return Err(input(format!(
                 "--policy is required ({} or {})",
@@ -78,26 +73,14 @@ fn train_spec(args: &TrainArgs) -> CliResult<TrainSpec> {
         seed: Some(args.seed),
         generations: args.generations,
         fine_tune_generations: args.fine_tune,
-        optimizer: args.optimizer.map(|o| match o {
-            OptimizerArg::Sep => Mode::Separable,
-            OptimizerArg::Full => Mode::Full,
-        }),
-        search_scaling: args.search_scaling.map(|s| match s {
-            SearchScalingArg::Uniform => ScalingKind::Uniform,
-            SearchScalingArg::FanIn => ScalingKind::FanIn,
-        }),
+        optimizer: args.optimizer,
+        search_scaling: args.search_scaling,
         search_gain: args.search_gain,
         mirrored_sampling: args.independent_sampling.then_some(false),
         faults: args.faults.as_deref().map(uniform).transpose()?,
-        fault_sampling: args.fault_sampling.map(|s| match s {
-            FaultSamplingArg::Independent => FaultSampling::Independent,
-            FaultSamplingArg::Stratified => FaultSampling::Stratified,
-        }),
+        fault_sampling: args.fault_sampling,
         warmup: args.warmup.map(warmup).transpose()?,
-        start: args.start.map(|s| match s {
-            StartArg::Origin => SearchStart::Origin,
-            StartArg::Imitation => SearchStart::Imitation(ImitationConfig::default()),
-        }),
+        start: args.start.clone(),
         restarts: args.restarts,
         episodes_per_candidate: args.episodes_per_candidate.map(|n| n as usize),
         population: args.population.map(|n| n as usize),
@@ -110,7 +93,7 @@ fn train_spec(args: &TrainArgs) -> CliResult<TrainSpec> {
         ..config_overrides(args.config.as_deref())
     };
     Ok(TrainSpec {
-        preset: args.preset.preset(),
+        preset: args.preset,
         architecture,
         train,
         sim,

@@ -1,6 +1,8 @@
 //! User-facing configuration of the optimiser and its validation.
 
+use ftnav_sim::names::{by_name, UnknownName};
 use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 
 use super::error::CmaesError;
 
@@ -18,6 +20,29 @@ pub enum Mode {
     /// memory per generation plus an O(n³) eigendecomposition every few
     /// generations.
     Full,
+}
+
+impl Mode {
+    /// Both modes, the default first.
+    pub const ALL: [Mode; 2] = [Mode::Separable, Mode::Full];
+
+    /// The modes' short names (on the command line: `sep`, `full`), in [`Mode::ALL`]
+    /// order.
+    pub const NAMES: [&'static str; 2] = ["sep", "full"];
+
+    /// The mode's short name.
+    pub fn name(self) -> &'static str {
+        Mode::NAMES[self as usize]
+    }
+}
+
+impl FromStr for Mode {
+    type Err = UnknownName;
+
+    /// The mode of a short name in [`Mode::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name("optimizer", &Mode::NAMES, &Mode::ALL, name)
+    }
 }
 
 /// Options of one CMA-ES run. Build with [`CmaesOptions::new`] and struct-update

@@ -8,7 +8,9 @@ use super::fault_tolerant::{
 use super::interface::Policy;
 use super::mlp::MlpShape;
 use super::simple::{SimplePolicy, SIMPLE_INPUT_SCALES, SIMPLE_LAYERS, SIMPLE_NAME};
+use ftnav_sim::names::{by_name, UnknownName};
 use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 
 /// Which network a learned policy is (and a policy file holds).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -21,6 +23,12 @@ pub enum Architecture {
 }
 
 impl Architecture {
+    /// Every architecture, in declaration order.
+    pub const ALL: [Architecture; 2] = [Architecture::Simple, Architecture::FaultTolerant];
+
+    /// The architectures' names ([`Architecture::name`]), in [`Architecture::ALL`] order.
+    pub const NAMES: [&'static str; 2] = [SIMPLE_NAME, FAULT_TOLERANT_NAME];
+
     /// Number of parameters of the architecture.
     pub fn parameter_count(self) -> usize {
         match self {
@@ -61,5 +69,36 @@ impl Architecture {
             Architecture::Simple => Box::new(SimplePolicy::new(weights.into())),
             Architecture::FaultTolerant => Box::new(FaultTolerantPolicy::new(weights.into())),
         }
+    }
+}
+
+impl FromStr for Architecture {
+    type Err = UnknownName;
+
+    /// The architecture of a name in [`Architecture::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name(
+            "architecture",
+            &Architecture::NAMES,
+            &Architecture::ALL,
+            name,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn architectures_read_back_from_their_names() {
+        for a in Architecture::ALL {
+            assert_eq!(a.name().parse(), Ok(a));
+        }
+        let e = "simpel".parse::<Architecture>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown architecture `simpel`; valid: simple, fault-tolerant"
+        );
     }
 }

@@ -11,7 +11,9 @@ use crate::preset::Preset;
 use crate::train::{FaultSampling, SearchScaling, SearchStart, TrainConfig, Trainer, Warmup};
 use ftnav_sim::env::SimConfig;
 use ftnav_sim::faults::WeightedScenario;
+use ftnav_sim::names::{by_name, UnknownName};
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 /// The checkpoint of a run in its folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -28,6 +30,28 @@ pub enum ScalingKind {
     Uniform,
     /// [`SearchScaling::FanIn`].
     FanIn,
+}
+
+impl ScalingKind {
+    /// Both kinds, in declaration order.
+    pub const ALL: [ScalingKind; 2] = [ScalingKind::Uniform, ScalingKind::FanIn];
+
+    /// Their names, in [`ScalingKind::ALL`] order.
+    pub const NAMES: [&'static str; 2] = ["uniform", "fan-in"];
+}
+
+impl FromStr for ScalingKind {
+    type Err = UnknownName;
+
+    /// The kind of a name in [`ScalingKind::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name(
+            "search scaling",
+            &ScalingKind::NAMES,
+            &ScalingKind::ALL,
+            name,
+        )
+    }
 }
 
 /// Gain of the fan-in scaling when neither the preset nor the overrides give one.
@@ -243,6 +267,30 @@ pub fn checkpoint_files(
 mod tests {
     use super::*;
     use ftnav_sim::faults::FaultScenario;
+
+    #[test]
+    fn the_settings_kinds_read_from_their_names() {
+        assert_eq!("sep".parse(), Ok(Mode::Separable));
+        assert_eq!("full".parse(), Ok(Mode::Full));
+        for m in Mode::ALL {
+            assert_eq!(m.name().parse(), Ok(m));
+        }
+        assert_eq!("uniform".parse(), Ok(ScalingKind::Uniform));
+        assert_eq!("fan-in".parse(), Ok(ScalingKind::FanIn));
+        assert_eq!("independent".parse(), Ok(FaultSampling::Independent));
+        assert_eq!("stratified".parse(), Ok(FaultSampling::Stratified));
+        assert_eq!("origin".parse(), Ok(SearchStart::Origin));
+        assert_eq!(
+            "imitation".parse(),
+            Ok(SearchStart::Imitation(
+                crate::imitation::ImitationConfig::default()
+            ))
+        );
+        let e = "diagonal".parse::<Mode>().unwrap_err().to_string();
+        assert_eq!(e, "unknown optimizer `diagonal`; valid: sep, full");
+        let e = "fanin".parse::<ScalingKind>().unwrap_err().to_string();
+        assert_eq!(e, "unknown search scaling `fanin`; valid: uniform, fan-in");
+    }
 
     #[test]
     fn no_overrides_is_the_preset() {

@@ -6,7 +6,9 @@ use crate::imitation::ImitationConfig;
 use crate::policy::file::Architecture;
 use ftnav_sim::env::EnvError;
 use ftnav_sim::faults::{FaultScenario, WeightedScenario};
+use ftnav_sim::names::{by_name, UnknownName};
 use serde::{Deserialize, Serialize};
+use std::str::FromStr;
 use thiserror::Error;
 
 /// How the initial search distribution is spread over the parameters.
@@ -130,6 +132,28 @@ pub enum FaultSampling {
     Stratified,
 }
 
+impl FaultSampling {
+    /// Both ways, the default first.
+    pub const ALL: [FaultSampling; 2] = [FaultSampling::Independent, FaultSampling::Stratified];
+
+    /// Their names, in [`FaultSampling::ALL`] order.
+    pub const NAMES: [&'static str; 2] = ["independent", "stratified"];
+}
+
+impl FromStr for FaultSampling {
+    type Err = UnknownName;
+
+    /// The way of a name in [`FaultSampling::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name(
+            "fault sampling",
+            &FaultSampling::NAMES,
+            &FaultSampling::ALL,
+            name,
+        )
+    }
+}
+
 /// Where the search starts (see [`TrainConfig::start`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "kind")]
@@ -144,9 +168,27 @@ pub enum SearchStart {
 }
 
 impl SearchStart {
+    /// The kinds' names: `origin`, and `imitation` with the default cloning settings.
+    pub const NAMES: [&'static str; 2] = ["origin", "imitation"];
+
     /// Whether this is the origin.
     pub fn is_origin(&self) -> bool {
         *self == SearchStart::Origin
+    }
+}
+
+impl FromStr for SearchStart {
+    type Err = UnknownName;
+
+    /// The start of a name in [`SearchStart::NAMES`] (an imitation start with
+    /// [`ImitationConfig::default`]).
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        Ok(
+            match by_name("start", &SearchStart::NAMES, &[false, true], name)? {
+                false => SearchStart::Origin,
+                true => SearchStart::Imitation(ImitationConfig::default()),
+            },
+        )
     }
 }
 

@@ -9,7 +9,7 @@ use ftnav_learn::policy::BuiltIn;
 use ftnav_learn::preset::Preset;
 use ftnav_learn::run::{TrainOverrides, TrainSpec};
 use ftnav_learn::train::{SearchStart, TrainConfig, Warmup};
-use ftnav_sim::faults::{FaultScenario, Mask};
+use ftnav_sim::faults::{FaultScenario, FaultTiming, Mask, SensorFault, FRONT};
 use ftnav_sim::world::arena::WorldSpec;
 
 /// Seed of the test maze (the maze every policy is compared in).
@@ -21,17 +21,21 @@ pub const QUICK_IMITATION_EPISODES: u32 = 20;
 pub const QUICK_IMITATION_EPOCHS: u32 = 4;
 
 /// The fault types of the robustness study (beyond the paper), on the front sensor, and a
-/// weak left motor.
-pub const ROBUSTNESS_FAULTS: [&str; 8] = [
-    "none",
-    "dead:front",
-    "stuck:front=1.0",
-    "noise:front=0.3",
-    "dropout:front=0.3",
-    "bias:front=-0.3",
-    "dead:front@30",
-    "motor:left=0.5",
-];
+/// weak left motor: none, dead, stuck at 1 m, noise of σ = 0.3 m, 30 % dropout, a bias of
+/// −0.3 m, dead from step 30, the left motor at half gain.
+pub fn robustness_faults() -> Vec<FaultScenario> {
+    let front = |fault| FaultScenario::sensor_fault(FRONT, fault, FaultTiming::ALWAYS);
+    vec![
+        FaultScenario::healthy(),
+        front(SensorFault::Dead),
+        front(SensorFault::Stuck { value: 1.0 }),
+        front(SensorFault::Noise { sigma: 0.3 }),
+        front(SensorFault::Dropout { probability: 0.3 }),
+        front(SensorFault::Bias { offset: -0.3 }),
+        FaultScenario::sensor_fault(FRONT, SensorFault::Dead, FaultTiming::from_step(30)),
+        FaultScenario::motor_fault(0, 0.5, FaultTiming::ALWAYS),
+    ]
+}
 
 /// Outlier rates of the sensor-noise sweep (w_short = w_max = w_rand = rate / 3).
 pub const NOISE_LEVELS: [f64; 5] = [0.0, 0.03, 0.1, 0.2, 0.3];
@@ -188,10 +192,7 @@ impl Study {
 
     /// The robustness scenarios.
     pub fn robustness_scenarios(&self) -> Vec<FaultScenario> {
-        ROBUSTNESS_FAULTS
-            .iter()
-            .map(|n| FaultScenario::parse(n).expect("built-in scenario names parse"))
-            .collect()
+        robustness_faults()
     }
 
     /// Policy steps of an arena run for a policy of `step_seconds`: enough to last
@@ -299,7 +300,28 @@ mod tests {
     #[test]
     fn the_scenarios_and_arena_steps_are_the_papers() {
         let s = Study::new(false, 7, &[]);
-        assert_eq!(s.robustness_scenarios().len(), ROBUSTNESS_FAULTS.len());
+        let names: Vec<String> = s
+            .robustness_scenarios()
+            .into_iter()
+            .map(|f| f.name)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "none",
+                "dead:front",
+                "stuck:front=1.0",
+                "noise:front=0.3",
+                "dropout:front=0.3",
+                "bias:front=-0.3",
+                "dead:front@30",
+                "motor:left=0.5",
+            ]
+        );
+        // Each is the scenario its name parses to.
+        for f in s.robustness_scenarios() {
+            assert_eq!(FaultScenario::parse(&f.name), Ok(f.clone()), "{}", f.name);
+        }
         // 90 s of the fault-tolerant policy's 7 s steps.
         assert_eq!(Study::transfer_steps(7.0), 13);
         assert_eq!(Study::transfer_steps(4.0), 23);

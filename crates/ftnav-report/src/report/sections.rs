@@ -4,9 +4,7 @@ use super::common::{
     entries_table, fig, grid_figure, pct, survival_figure, trajectory_figure, ReportError,
 };
 use crate::experiment::study::Study;
-use crate::experiment::study::{
-    ARCHITECTURES, ROBUSTNESS_FAULTS, TRANSFER_ARENAS, TRANSFER_MASK, TRANSFER_SECONDS,
-};
+use crate::experiment::study::{ARCHITECTURES, TRANSFER_ARENAS, TRANSFER_MASK, TRANSFER_SECONDS};
 use crate::figures::steps_histograms;
 use crate::figures::TrajectoryStyle;
 use crate::figures::{coverage_heatmaps, CoveragePanel};
@@ -604,7 +602,6 @@ pub(super) fn robustness(
     data: &ReproduceData,
 ) -> Result<(), ReportError> {
     let s = report.section("Robustness beyond the paper");
-    debug_assert_eq!(study.robustness_scenarios().len(), ROBUSTNESS_FAULTS.len());
     let (sensor_faults, sensor, motors) = fault_types(&study.robustness_scenarios());
     s.paragraph(format!(
         "Every policy against every fault type on the {sensor} sensor ({}) and {}; each policy \

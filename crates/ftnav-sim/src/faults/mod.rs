@@ -25,6 +25,20 @@ pub use timing::{ActiveWindow, FaultTiming, Onset};
 #[cfg(test)]
 mod tests {
     #[test]
+    fn masks_read_back_from_their_names() {
+        use super::*;
+        for m in Mask::ALL {
+            assert_eq!(m.name().parse::<Mask>(), Ok(m));
+            assert_eq!(m.to_string(), m.name());
+        }
+        let e = "frnt".parse::<Mask>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown mask `frnt`; valid: none, front, left, right, front+left, front+right, sides"
+        );
+    }
+
+    #[test]
     fn weighted_scenarios_are_written_as_name_and_weight_and_parsed_when_read() {
         use super::*;
         let w = WeightedScenario::uniform_named(&["none", "front+left"]).unwrap();

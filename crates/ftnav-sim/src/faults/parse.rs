@@ -2,7 +2,7 @@
 
 use super::spec::{
     FaultParseError, FaultSpec, SensorFault, MASK_NAMES, MAX_FAULT_METRES,
-    MAX_INTERMITTENT_FRACTION, N_SENSORS, SENSOR_NAMES,
+    MAX_INTERMITTENT_FRACTION, MOTOR_NAMES, N_SENSORS, SENSOR_NAMES,
 };
 use super::timing::FaultTiming;
 
@@ -123,10 +123,8 @@ fn apply_term(
         None => (rest, None),
     };
     if kind == "motor" {
-        let i = match target {
-            "left" => 0,
-            "right" => 1,
-            _ => return Err(format!("`{target}` is not a motor (left, right)")),
+        let Some(i) = MOTOR_NAMES.iter().position(|n| *n == target) else {
+            return Err(format!("`{target}` is not a motor (left, right)"));
         };
         let gain = need(kind, target, value)?;
         if !(0.0..=1.0).contains(&gain) {

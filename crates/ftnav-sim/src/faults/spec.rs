@@ -4,15 +4,20 @@
 //! per-episode state (`state.rs`) build on it.
 
 use super::timing::FaultTiming;
+use crate::names::{by_name, UnknownName};
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::str::FromStr;
 use thiserror::Error;
 
-/// Number of ultrasonic sensors.
-pub const N_SENSORS: usize = 3;
+/// Number of ultrasonic sensors and their indices (the rig's, [`crate::sensor::N_SENSORS`]).
+pub use crate::sensor::{FRONT, LEFT, N_SENSORS, RIGHT};
 
 /// Sensor names in index order (u1 = right, u2 = front, u3 = left).
 pub const SENSOR_NAMES: [&str; N_SENSORS] = ["right", "front", "left"];
+
+/// Motor names in index order (as in [`FaultSpec::motor_gains`]).
+pub const MOTOR_NAMES: [&str; 2] = ["left", "right"];
 
 /// The seven named working-sensor masks of the paper's protocol, in a fixed order.
 pub const MASK_NAMES: [&str; 7] = [
@@ -92,6 +97,21 @@ impl Mask {
     }
 }
 
+impl FromStr for Mask {
+    type Err = UnknownName;
+
+    /// The mask of a name in [`MASK_NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name("mask", &MASK_NAMES, &Mask::ALL, name)
+    }
+}
+
+impl fmt::Display for Mask {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What one ultrasonic sensor does wrong.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -158,6 +178,20 @@ impl SensorFault {
                 | SensorFault::Dropout { .. }
                 | SensorFault::Intermittent { .. }
         )
+    }
+
+    /// The fault's number as written in a scenario (`stuck:front=1.0` has 1), if it has one.
+    pub fn value(&self) -> Option<f64> {
+        match *self {
+            SensorFault::None | SensorFault::Dead | SensorFault::Freeze => None,
+            SensorFault::Stuck { value } => Some(value),
+            SensorFault::Noise { sigma } => Some(sigma),
+            SensorFault::Dropout { probability } => Some(probability),
+            SensorFault::Intermittent { fraction } => Some(fraction),
+            SensorFault::Bias { offset } => Some(offset),
+            SensorFault::Drift { rate } => Some(rate),
+            SensorFault::Scale { factor } => Some(factor),
+        }
     }
 
     /// The fault's kind as written in a scenario (`none`, `dead`, `stuck`, …).
@@ -259,6 +293,15 @@ impl FaultSpec {
     }
 }
 
+/// A term's text: `term`, its `=value` if any (written so that it reads back to the same
+/// number, `1.0` for one) and its timing's `@…` suffix.
+fn with_value(term: String, value: Option<f64>, timing: FaultTiming) -> String {
+    match value {
+        Some(v) => format!("{term}={v:?}{timing}"),
+        None => format!("{term}{timing}"),
+    }
+}
+
 /// Largest stuck reading, noise σ and absolute bias of a typed fault (metres); also the
 /// largest absolute drift per step.
 pub const MAX_FAULT_METRES: f64 = 100.0;
@@ -279,6 +322,33 @@ impl FaultScenario {
             name: name.trim().to_string(),
             spec: FaultSpec::parse(name)?,
         })
+    }
+
+    /// One `fault` on sensor `sensor` ([`SENSOR_NAMES`] order) acting at `timing`, named
+    /// as a scenario writes it (`dead:front`, `stuck:front=1.0`, `dead:front@30`): the
+    /// scenario its name parses to.
+    pub fn sensor_fault(sensor: usize, fault: SensorFault, timing: FaultTiming) -> Self {
+        let mut spec = FaultSpec::healthy();
+        spec.sensors[sensor] = fault;
+        spec.sensor_timing[sensor] = timing;
+        let term = format!("{}:{}", fault.kind(), SENSOR_NAMES[sensor]);
+        FaultScenario {
+            name: with_value(term, fault.value(), timing),
+            spec,
+        }
+    }
+
+    /// Motor `motor` ([`MOTOR_NAMES`] order) at `gain` from `timing` on, named as a
+    /// scenario writes it (`motor:left=0.5`): the scenario its name parses to.
+    pub fn motor_fault(motor: usize, gain: f64, timing: FaultTiming) -> Self {
+        let mut spec = FaultSpec::healthy();
+        spec.motor_gains[motor] = gain;
+        spec.motor_timing[motor] = timing;
+        let term = format!("motor:{}", MOTOR_NAMES[motor]);
+        FaultScenario {
+            name: with_value(term, Some(gain), timing),
+            spec,
+        }
     }
 
     /// No faults: the mask `none`.

@@ -24,11 +24,13 @@
 
 use crate::files::InputError;
 use crate::geom::{Pose, Segment, Vec2};
+use crate::names::UnknownName;
 use crate::world::maze::{Maze, MazeConfig};
 use crate::world::{World, WorldError, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 use thiserror::Error;
 
 /// Width (x) of the paper's real test arena (metres).
@@ -353,6 +355,38 @@ impl WorldSpec {
     }
 }
 
+impl WorldSpec {
+    /// The names of the built-in worlds, in declaration order.
+    pub const NAMES: [&'static str; 3] = ["maze", "arena", "arena-obstacle"];
+
+    /// What [`WorldSpec::from_str`] accepts, for its error.
+    const VALID: [&'static str; 4] = ["maze", "arena", "arena-obstacle", "a map file (FILE.toml)"];
+}
+
+impl FromStr for WorldSpec {
+    type Err = UnknownName;
+
+    /// A built-in world by name ([`WorldSpec::NAMES`]), or a map file: a path that ends in
+    /// `.toml` or names an existing file.
+    fn from_str(text: &str) -> Result<Self, UnknownName> {
+        const BUILT_IN: [WorldSpec; 3] =
+            [WorldSpec::Maze, WorldSpec::Arena, WorldSpec::ArenaObstacle];
+        if let Some(i) = WorldSpec::NAMES.iter().position(|n| *n == text) {
+            return Ok(BUILT_IN[i].clone());
+        }
+        if text.ends_with(".toml") || Path::new(text).is_file() {
+            return Ok(WorldSpec::File {
+                path: PathBuf::from(text),
+            });
+        }
+        Err(UnknownName {
+            what: "world kind",
+            name: text.to_string(),
+            valid: &WorldSpec::VALID,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -366,6 +400,24 @@ mod tests {
             std::env::temp_dir().join(format!("ftnav-arena-test-{}-{n}.toml", std::process::id()));
         std::fs::write(&path, text).unwrap();
         path
+    }
+
+    #[test]
+    fn world_specs_read_from_names_and_map_paths() {
+        assert_eq!("maze".parse(), Ok(WorldSpec::Maze));
+        assert_eq!("arena".parse(), Ok(WorldSpec::Arena));
+        assert_eq!("arena-obstacle".parse(), Ok(WorldSpec::ArenaObstacle));
+        assert_eq!(
+            "maps/room.toml".parse(),
+            Ok(WorldSpec::File {
+                path: PathBuf::from("maps/room.toml")
+            })
+        );
+        let e = "mase".parse::<WorldSpec>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown world kind `mase`; valid: maze, arena, arena-obstacle, a map file (FILE.toml)"
+        );
     }
 
     #[test]
