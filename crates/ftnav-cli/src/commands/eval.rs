@@ -6,7 +6,7 @@ use crate::cli::EvalArgs;
 use crate::error::{input, CliError, CliResult};
 use crate::output::{check_output_names, json_bytes, write_files_atomic};
 use crate::progress;
-use ftnav_learn::eval::{EvalProtocol, ScenarioResult, Trajectory};
+use ftnav_learn::eval::{EvalProtocol, ScenarioResult, Trajectory, MAX_EVAL_BYTES};
 use ftnav_learn::policy::Policy;
 use ftnav_learn::run::{EvalSpec, Evaluation, SimOverrides};
 use ftnav_report::replay::{self, ReplayData};
@@ -67,13 +67,8 @@ const OUTPUT_NAMES: [&str; 4] = [
     replay::FILE_NAME,
 ];
 
-/// Most memory an evaluation may be estimated to need: 2 GiB.
-pub const MAX_EVAL_BYTES: u64 = 2 << 30;
-
-/// Checks the memory an evaluation would need before anything is allocated: per episode
-/// its record, its row of episodes.csv and its job (about 400 bytes); per (policy,
-/// scenario, maze group) two coverage maps; and the recorded trajectories (poses of up to
-/// four pieces per step, kept and written as JSON).
+/// Checks the memory an evaluation would need before anything is allocated
+/// ([`EvalProtocol::memory_estimate`]).
 fn check_eval_memory(
     sim: &SimConfig,
     protocol: &EvalProtocol,
@@ -81,22 +76,8 @@ fn check_eval_memory(
     scenarios: usize,
     held_out: u32,
 ) -> CliResult {
-    let groups = (policies * scenarios) as u64 * if held_out > 0 { 2 } else { 1 };
-    let episodes =
-        (policies * scenarios) as u64 * (u64::from(held_out) + 1) * u64::from(protocol.episodes);
-    let map = (sim.reward.map_cols * sim.reward.map_rows) as u64 * 8 * 2;
-    // The Braitenberg vehicle runs 240 one-second steps.
-    let steps = u64::from(protocol.max_steps.unwrap_or(sim.episode.max_steps)).max(240);
-    let trajectories = (policies * scenarios) as u64
-        * u64::from(protocol.trajectories.min(protocol.episodes))
-        * steps
-        * 4
-        * 48
-        * 3;
-    let need = episodes
-        .saturating_mul(400)
-        .saturating_add(groups.saturating_mul(map))
-        .saturating_add(trajectories);
+    let episodes = protocol.episode_count(policies, scenarios, held_out);
+    let need = protocol.memory_estimate(sim, policies, scenarios, held_out);
     if need > MAX_EVAL_BYTES {
         return Err(input(format!(
             "--episodes: {} episodes ({policies} policies × {scenarios} scenarios × {} mazes × {}) would need about {} MiB, above the limit of {} MiB",

@@ -60,6 +60,57 @@ impl Default for EvalProtocol {
     }
 }
 
+/// Most memory an evaluation may be estimated to need ([`EvalProtocol::memory_estimate`]):
+/// 2 GiB.
+pub const MAX_EVAL_BYTES: u64 = 2 << 30;
+
+/// Bytes an episode costs whatever its length: its record, its row of episodes.csv and its
+/// job.
+const EPISODE_BYTES: u64 = 400;
+/// Bytes of one recorded pose (three numbers and its JSON text).
+const POSE_BYTES: u64 = 48 * 3;
+/// Most integration pieces of a policy step whose poses a trajectory keeps.
+const PIECES_PER_STEP: u64 = 4;
+/// Steps of the longest built-in episode (the Braitenberg vehicle's 240 one-second steps).
+const MIN_TRAJECTORY_STEPS: u64 = 240;
+
+impl EvalProtocol {
+    /// An estimate of the memory (bytes) of evaluating `policies` policies on `scenarios`
+    /// scenarios in the first maze and `held_out` held-out ones, from what grows with them:
+    /// per episode its record, its row of episodes.csv and its job (about 400 bytes); per
+    /// (policy, scenario, maze group) two coverage maps of `sim`'s fine map; and the
+    /// recorded trajectories (poses of up to four pieces per step, kept and written as
+    /// JSON).
+    pub fn memory_estimate(
+        &self,
+        sim: &SimConfig,
+        policies: usize,
+        scenarios: usize,
+        held_out: u32,
+    ) -> u64 {
+        let pairs = (policies * scenarios) as u64;
+        let groups = pairs * if held_out > 0 { 2 } else { 1 };
+        let episodes = pairs * (u64::from(held_out) + 1) * u64::from(self.episodes);
+        let map = (sim.reward.map_cols * sim.reward.map_rows) as u64 * 8 * 2;
+        let steps =
+            u64::from(self.max_steps.unwrap_or(sim.episode.max_steps)).max(MIN_TRAJECTORY_STEPS);
+        let trajectories = pairs
+            * u64::from(self.trajectories.min(self.episodes))
+            * steps
+            * PIECES_PER_STEP
+            * POSE_BYTES;
+        episodes
+            .saturating_mul(EPISODE_BYTES)
+            .saturating_add(groups.saturating_mul(map))
+            .saturating_add(trajectories)
+    }
+
+    /// Episodes of the evaluation [`EvalProtocol::memory_estimate`] describes.
+    pub fn episode_count(&self, policies: usize, scenarios: usize, held_out: u32) -> u64 {
+        (policies * scenarios) as u64 * (u64::from(held_out) + 1) * u64::from(self.episodes)
+    }
+}
+
 /// A maze the protocol runs in.
 #[derive(Clone, Debug)]
 pub struct EvalWorld {
@@ -330,4 +381,32 @@ pub fn evaluate_all(
         }
     }
     Ok((test, held_out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_memory_estimate_counts_episodes_maps_and_trajectories() {
+        let sim = SimConfig::default();
+        let protocol = EvalProtocol {
+            episodes: 10,
+            trajectories: 2,
+            ..EvalProtocol::default()
+        };
+        let map = (sim.reward.map_cols * sim.reward.map_rows) as u64 * 16;
+        let steps = u64::from(sim.episode.max_steps).max(240);
+        // 2 policies × 3 scenarios, one held-out maze: 120 episodes, 12 map groups.
+        assert_eq!(protocol.episode_count(2, 3, 1), 120);
+        assert_eq!(
+            protocol.memory_estimate(&sim, 2, 3, 1),
+            120 * 400 + 12 * map + 6 * 2 * steps * 4 * 144
+        );
+        let more = EvalProtocol {
+            episodes: 1_000_000,
+            ..protocol
+        };
+        assert!(more.memory_estimate(&sim, 2, 3, 1) > MAX_EVAL_BYTES);
+    }
 }
