@@ -5,26 +5,23 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from ._ftnav import observation_fields
+
 #: Names of the 8 values of ``ftnav/Maze-v0``'s observation (the simple policy's inputs,
 #: SPEC §6): readings o = range / 4 m of the right, front and left sensors, their change
 #: since the previous reading, and the encoders' mean wheel speeds of the last move divided
-#: by the motor maximum 50 (left, right).
-SIMPLE_OBSERVATION = ("o_right", "o_front", "o_left", "do_right", "do_front", "do_left", "v_left", "v_right")
+#: by the motor maximum 50 (left, right). Taken from the simulator (``observation_fields``).
+SIMPLE_OBSERVATION = tuple(f[0] for f in observation_fields("simple"))
 
 #: Names of the 13 values of ``ftnav/MazeFaultAware-v0``'s observation (one reading of the
 #: fault-tolerant policy's fusion network): the working-sensor mask ξ (1 works, 0 dead),
 #: the readings, their changes, the compass heading as sin θ and cos θ, and the encoders.
-FAULT_AWARE_OBSERVATION = (
-    "xi_right", "xi_front", "xi_left",
-    "o_right", "o_front", "o_left",
-    "do_right", "do_front", "do_left",
-    "sin_heading", "cos_heading",
-    "v_left", "v_right",
-)
+FAULT_AWARE_OBSERVATION = tuple(f[0] for f in observation_fields("fault-aware"))
 
 
 def observation_space(kind: str, encoder_bound: float = 2.0) -> spaces.Box:
-    """The observation space of ``simple`` or ``fault-aware``.
+    """The observation space of ``simple`` or ``fault-aware``, its bounds taken from the
+    simulator (``observation_fields``).
 
     Readings lie in [0, 1] (after noise and faults they are clamped to the sensor range),
     their changes in [-1, 1], ξ in {0, 1}, sin and cos in [-1, 1]. The encoder values (the
@@ -34,14 +31,9 @@ def observation_space(kind: str, encoder_bound: float = 2.0) -> spaces.Box:
     simulator clips there (in practice the values stay within ±1.1).
     """
     e = float(encoder_bound)
-    if kind == "simple":
-        low = [0, 0, 0, -1, -1, -1, -e, -e]
-        high = [1, 1, 1, 1, 1, 1, e, e]
-    elif kind == "fault-aware":
-        low = [0, 0, 0, 0, 0, 0, -1, -1, -1, -1, -1, -e, -e]
-        high = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, e, e]
-    else:
-        raise ValueError(f"observation: unknown observation `{kind}`; valid: simple, fault-aware")
+    fields = observation_fields(kind)  # ValueError for an unknown kind
+    low = [-e if enc else lo for _, lo, _, enc in fields]
+    high = [e if enc else hi for _, _, hi, enc in fields]
     return spaces.Box(np.array(low, dtype=np.float64), np.array(high, dtype=np.float64), dtype=np.float64)
 
 

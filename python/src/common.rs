@@ -6,13 +6,16 @@ use ftnav_learn::policy::simple::{to_wheel, SimplePolicy};
 use ftnav_learn::run::{ConfigSource, RunError, SimOverrides};
 use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::{Env, EnvError, Info, Observation, SimConfig};
+use ftnav_sim::names::{by_name, UnknownName};
 use ftnav_sim::robot::WheelCommand;
+use ftnav_sim::sensor::N_SENSORS;
 use ftnav_sim::world::arena::WorldSpec;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::fmt::Display;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::str::FromStr;
 
 /// A `ValueError` whose message starts with the argument's name.
 pub fn arg_error(arg: &str, message: impl Display) -> PyErr {
@@ -112,22 +115,7 @@ pub fn limit_steps(cfg: &mut SimConfig, max_steps: Option<u32>) -> PyResult<()> 
 
 /// A world kind by name, or a map file.
 pub fn world_spec(kind: &str) -> PyResult<WorldSpec> {
-    Ok(match kind {
-        "maze" => WorldSpec::Maze,
-        "arena" => WorldSpec::Arena,
-        "arena-obstacle" => WorldSpec::ArenaObstacle,
-        path if path.ends_with(".toml") || Path::new(path).is_file() => WorldSpec::File {
-            path: PathBuf::from(path),
-        },
-        other => {
-            return Err(arg_error(
-                "world",
-                format!(
-                    "unknown world kind `{other}`; valid: maze, arena, arena-obstacle, or a map file (FILE.toml)"
-                ),
-            ))
-        }
-    })
+    kind.parse().map_err(|e| arg_error("world", e))
 }
 
 /// An environment for `cfg`; errors name `world` (map files) or `config`.
@@ -136,6 +124,20 @@ pub fn new_env(cfg: SimConfig) -> PyResult<Env> {
         EnvError::Map(e) => arg_error("world", e),
         e => arg_error("config", e),
     })
+}
+
+/// The values of observation `kind` (`simple` or `fault-aware`) in order: (name, lowest,
+/// highest, whether it is an encoder value, bounded by ±the environment's
+/// `encoder_bound` instead).
+#[pyfunction]
+pub fn observation_fields(kind: &str) -> PyResult<Vec<(&'static str, f64, f64, bool)>> {
+    let fields = ObsKind::parse(kind)?.fields();
+    let n = fields.len();
+    Ok(fields
+        .iter()
+        .enumerate()
+        .map(|(i, &(name, lo, hi))| (name, lo, hi, i >= n - 2))
+        .collect())
 }
 
 /// Which observation a Gymnasium environment gives.
@@ -149,31 +151,66 @@ pub enum ObsKind {
 }
 
 impl ObsKind {
-    /// Parses `simple` or `fault-aware`.
+    /// Both kinds, in declaration order.
+    pub const ALL: [ObsKind; 2] = [ObsKind::Simple, ObsKind::FaultAware];
+
+    /// Their names, in [`ObsKind::ALL`] order.
+    pub const NAMES: [&'static str; 2] = ["simple", "fault-aware"];
+
+    /// Parses `simple` or `fault-aware`; errors name `observation`.
     pub fn parse(name: &str) -> PyResult<Self> {
-        match name {
-            "simple" => Ok(ObsKind::Simple),
-            "fault-aware" => Ok(ObsKind::FaultAware),
-            other => Err(arg_error(
-                "observation",
-                format!("unknown observation `{other}`; valid: simple, fault-aware"),
-            )),
-        }
+        name.parse().map_err(|e| arg_error("observation", e))
     }
 
     /// The name [`ObsKind::parse`] reads.
     pub fn name(self) -> &'static str {
-        match self {
-            ObsKind::Simple => "simple",
-            ObsKind::FaultAware => "fault-aware",
-        }
+        ObsKind::NAMES[self as usize]
     }
 
     /// Values per observation.
     pub fn size(self) -> usize {
+        self.fields().len()
+    }
+
+    /// The observation's values in order: name, lowest and highest value. The two encoder
+    /// values (the last two) are bounded by ±[`encoder_bound`] instead, given as ±1 here.
+    pub fn fields(self) -> &'static [(&'static str, f64, f64)] {
+        const READINGS: [(&str, f64, f64); 6] = [
+            ("o_right", 0.0, 1.0),
+            ("o_front", 0.0, 1.0),
+            ("o_left", 0.0, 1.0),
+            ("do_right", -1.0, 1.0),
+            ("do_front", -1.0, 1.0),
+            ("do_left", -1.0, 1.0),
+        ];
+        const SIMPLE: [(&str, f64, f64); 8] = [
+            READINGS[0],
+            READINGS[1],
+            READINGS[2],
+            READINGS[3],
+            READINGS[4],
+            READINGS[5],
+            ("v_left", -1.0, 1.0),
+            ("v_right", -1.0, 1.0),
+        ];
+        const FAULT_AWARE: [(&str, f64, f64); 13] = [
+            ("xi_right", 0.0, 1.0),
+            ("xi_front", 0.0, 1.0),
+            ("xi_left", 0.0, 1.0),
+            READINGS[0],
+            READINGS[1],
+            READINGS[2],
+            READINGS[3],
+            READINGS[4],
+            READINGS[5],
+            ("sin_heading", -1.0, 1.0),
+            ("cos_heading", -1.0, 1.0),
+            ("v_left", -1.0, 1.0),
+            ("v_right", -1.0, 1.0),
+        ];
         match self {
-            ObsKind::Simple => 8,
-            ObsKind::FaultAware => 13,
+            ObsKind::Simple => &SIMPLE,
+            ObsKind::FaultAware => &FAULT_AWARE,
         }
     }
 
@@ -195,6 +232,15 @@ impl ObsKind {
         let mut v = vec![0.0; self.size()];
         self.write(obs, encoder_bound, &mut v);
         v
+    }
+}
+
+impl FromStr for ObsKind {
+    type Err = UnknownName;
+
+    /// The kind of a name in [`ObsKind::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        by_name("observation", &ObsKind::NAMES, &ObsKind::ALL, name)
     }
 }
 
@@ -229,7 +275,7 @@ pub fn check_action(action: [f64; 2], arg: &str) -> PyResult<()> {
 pub fn info_dict<'py>(
     py: Python<'py>,
     info: &Info,
-    working: [bool; 3],
+    working: [bool; N_SENSORS],
     fault: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);

@@ -39,6 +39,7 @@ fn _ftnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::bench_reference, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_random_batch, m)?)?;
     m.add_function(wrap_pyfunction!(common::derive_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(common::observation_fields, m)?)?;
     m.add_function(wrap_pyfunction!(faults::parse_fault, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MASK_NAMES", ftnav_sim::faults::MASK_NAMES.to_vec())?;
