@@ -5,7 +5,8 @@
 //!   items, re-exports and code); no two files reach each other (declaring a module,
 //!   `mod x;`, is containment, not an edge);
 //! - no function outside tests is over 100 lines;
-//! - no Rust file is over 700 lines.
+//! - no Rust file is over 700 lines;
+//! - ARCHITECTURE.md shows the module graph (one line a file) as it is.
 //!
 //! Test code (`#[cfg(test)]` modules and files, `#[test]` functions) is left out of the
 //! first two checks. Paths are resolved to the longest module prefix they name, so an item
@@ -465,6 +466,62 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
             out.push(path);
         }
     }
+}
+
+/// The module graph of every crate as ARCHITECTURE.md shows it: per crate a heading line
+/// `crate: NAME`, then one line a file, `path → the files it imports` (paths relative to
+/// the crate's `src/`, `·` for none).
+fn module_graph_text(root: &Path) -> String {
+    let mut out = String::new();
+    for krate_root in crate_roots(root) {
+        let krate = load_crate(&krate_root);
+        let g = graph(&krate_root, &krate);
+        let src = krate_root.parent().unwrap();
+        let name = src.parent().unwrap().file_name().unwrap().to_string_lossy();
+        let bin = krate_root.file_name().unwrap() == "main.rs";
+        out.push_str(&format!(
+            "crate: {name}{}\n",
+            if bin { " (binary)" } else { "" }
+        ));
+        let rel = |i: usize| {
+            krate.files[i]
+                .path
+                .strip_prefix(src)
+                .unwrap()
+                .display()
+                .to_string()
+        };
+        let mut order: Vec<usize> = (0..krate.files.len()).collect();
+        order.sort_by_key(|&i| rel(i));
+        for i in order {
+            let mut to: Vec<String> = g
+                .edges
+                .get(&i)
+                .into_iter()
+                .flatten()
+                .map(|&j| rel(j))
+                .collect();
+            to.sort();
+            let to = if to.is_empty() {
+                "·".to_string()
+            } else {
+                to.join(", ")
+            };
+            out.push_str(&format!("{} → {to}\n", rel(i)));
+        }
+    }
+    out
+}
+
+#[test]
+fn architecture_md_shows_the_module_graph() {
+    let root = workspace_root();
+    let doc = fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
+    let expected = module_graph_text(&root);
+    assert!(
+        doc.contains(&expected),
+        "ARCHITECTURE.md's module graph is out of date; it should contain:\n{expected}"
+    );
 }
 
 #[test]
