@@ -17,7 +17,9 @@
 //! | [`coverage`] | coverage grids updated along the robot's path |
 //! | [`env`](mod@env) | the task environment (`reset` / `step`, the episode loop) |
 //! | [`reward`] | the reward of every move (SPEC §5), its optional shaping terms and collision penalty, the presets' rewards as named constructors |
-//! | [`config`] | the simulator's configuration (`SimConfig`), TOML loading, errors and range checks |
+//! | [`check`] | configuration errors, the range checks of every configuration struct, TOML loading |
+//! | [`config`] | the simulator's configuration (`SimConfig`, `EpisodeConfig`) over the parts' configurations |
+//! | [`names`] | reading the named types' names back (`FromStr`) and the error of an unknown name |
 //! | [`files`] | reading input files (regular files only, bounded) and the atomic write |
 //! | [`rng`] | seeded random streams |
 //! | [`workload`] | reference workloads for speed measurements |
@@ -25,6 +27,7 @@
 //! The crate has no command-line, plotting or progress-bar dependencies, so that bindings
 //! and embedded exports can use it alone.
 
+pub mod check;
 pub mod collision;
 pub mod config;
 pub mod coverage;
@@ -33,6 +36,7 @@ pub mod env;
 pub mod faults;
 pub mod files;
 pub mod geom;
+pub mod names;
 pub mod record;
 pub mod reward;
 pub mod rng;
@@ -41,6 +45,6 @@ pub mod sensor;
 pub mod workload;
 pub mod world;
 
-pub use config::ConfigError;
+pub use check::ConfigError;
 pub use geom::{Aabb, Pose, Segment, Vec2};
 pub use world::World;

@@ -1,12 +1,20 @@
 //! The text form of a fault scenario: terms joined by `+`, each `BODY[@TIMING]`.
 
-use super::{
-    FaultParseError, FaultSpec, FaultTiming, SensorFault, MASK_NAMES, MAX_FAULT_METRES,
-    MAX_INTERMITTENT_FRACTION, N_SENSORS, SENSOR_NAMES,
+use super::spec::{
+    FaultParseError, FaultSpec, SensorFault, MASK_NAMES, MAX_FAULT_METRES,
+    MAX_INTERMITTENT_FRACTION, MOTOR_NAMES, N_SENSORS, SENSOR_NAMES,
 };
+use super::timing::FaultTiming;
+
+impl FaultSpec {
+    /// Parses a scenario name (see the module documentation of [`crate::faults`]).
+    pub fn parse(text: &str) -> Result<Self, FaultParseError> {
+        parse_spec(text)
+    }
+}
 
 /// Parses a whole scenario (see [`FaultSpec::parse`]).
-pub(super) fn parse_spec(text: &str) -> Result<FaultSpec, FaultParseError> {
+fn parse_spec(text: &str) -> Result<FaultSpec, FaultParseError> {
     let err = |reason: String| FaultParseError {
         given: text.to_string(),
         reason,
@@ -115,10 +123,8 @@ fn apply_term(
         None => (rest, None),
     };
     if kind == "motor" {
-        let i = match target {
-            "left" => 0,
-            "right" => 1,
-            _ => return Err(format!("`{target}` is not a motor (left, right)")),
+        let Some(i) = MOTOR_NAMES.iter().position(|n| *n == target) else {
+            return Err(format!("`{target}` is not a motor (left, right)"));
         };
         let gain = need(kind, target, value)?;
         if !(0.0..=1.0).contains(&gain) {
