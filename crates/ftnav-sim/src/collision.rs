@@ -57,6 +57,86 @@ pub fn first_contact(
     radius: f64,
     scratch: &mut QueryScratch,
 ) -> Option<f64> {
+    first_contact_near(world, path, radius, None, scratch)
+}
+
+/// The walls of a block of the world's broadphase cells, gathered by one query: the pieces
+/// of a move (and the next moves, while they stay inside the block) are then tested
+/// against them without a query each.
+#[derive(Clone, Debug, Default)]
+pub struct NearWalls {
+    /// The cells gathered (first and last column, first and last row).
+    cells: Option<(usize, usize, usize, usize)>,
+    items: Vec<u32>,
+}
+
+impl NearWalls {
+    /// Makes the gathered walls cover `region` of `world`, the world of the last gather
+    /// (after [`NearWalls::clear`], any world): keeps them if their cells already hold the
+    /// region's cells, else gathers the walls of the region's cells.
+    pub fn cover(&mut self, world: &World, region: &Aabb, scratch: &mut QueryScratch) {
+        let want = world.grid().cell_range(region);
+        if self.covers(want) {
+            return;
+        }
+        self.items.clear();
+        self.items
+            .extend_from_slice(world.candidates(region, scratch));
+        self.cells = Some(want);
+    }
+
+    /// A lower bound of the distance from `p` to every wall of `world`, when the last
+    /// [`NearWalls::cover`] covered the box `p ± half`: the nearest gathered wall, at most
+    /// `half` (a wall in none of the gathered cells lies outside that box).
+    pub fn clearance(&self, world: &World, p: Vec2, half: f64) -> f64 {
+        let segments = world.segments();
+        self.items
+            .iter()
+            .map(|&i| distance_sq(&segments[i as usize], p))
+            .fold(half * half, f64::min)
+            .sqrt()
+    }
+
+    /// Forgets the gathered walls (their world changes).
+    pub fn clear(&mut self) {
+        self.cells = None;
+        self.items.clear();
+    }
+
+    #[inline]
+    fn covers(&self, (c0, r0, c1, r1): (usize, usize, usize, usize)) -> bool {
+        self.cells
+            .is_some_and(|(a0, b0, a1, b1)| a0 <= c0 && b0 <= r0 && c1 <= a1 && r1 <= b1)
+    }
+
+    /// The gathered walls, if they hold every wall listed in the cells of `region`.
+    #[inline]
+    fn covering(&self, world: &World, region: &Aabb) -> Option<&[u32]> {
+        self.covers(world.grid().cell_range(region))
+            .then_some(&self.items[..])
+    }
+}
+
+/// Whether a path that keeps within `reach` of a point `clearance` from every wall (see
+/// [`NearWalls::clearance`]) keeps a footprint of `radius` clear of them with a margin of a
+/// micrometre, far beyond rounding: [`first_contact`] would find no contact on it.
+#[inline]
+pub fn clear_along(clearance: f64, reach: f64, radius: f64) -> bool {
+    clearance - reach > radius + CONTACT_SLOP + 1e-6
+}
+
+/// [`first_contact`] that tests the walls of `near` when they cover the path's region (and
+/// queries the broadphase otherwise). `near` must have been gathered in `world`. The result
+/// is the same as [`first_contact`]'s: the walls tested are a superset of the query's
+/// (those of a block of cells holding the region's cells), every one filtered the same way,
+/// and the earliest hit does not depend on their order.
+pub fn first_contact_near(
+    world: &World,
+    path: &Path,
+    radius: f64,
+    near: Option<&NearWalls>,
+    scratch: &mut QueryScratch,
+) -> Option<f64> {
     let r = radius + CONTACT_SLOP;
     let Some((sweep, bounds)) = Sweep::new(path) else {
         return overlaps(world, path.start(), radius, scratch).then_some(0.0);
@@ -64,7 +144,11 @@ pub fn first_contact(
     let region = bounds.inflated(r);
     let segments = world.segments();
     let mut best = Best::NONE;
-    for &i in world.candidates(&region, scratch) {
+    let candidates = match near.and_then(|n| n.covering(world, &region)) {
+        Some(items) => items,
+        None => world.candidates(&region, scratch),
+    };
+    for &i in candidates {
         let seg = &segments[i as usize];
         if !seg.aabb().intersects(&region) || sweep.separated(seg, r) {
             continue;

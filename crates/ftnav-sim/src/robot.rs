@@ -294,6 +294,27 @@ pub fn lag_pieces(
     axle_track: f64,
     start: [f64; 2],
     plan: &MovePlan,
+    emit: impl FnMut(Piece) -> bool,
+) -> [f64; 2] {
+    lag_pieces_with(
+        motor,
+        axle_track,
+        start,
+        plan,
+        &mut LagTable::default(),
+        emit,
+    )
+}
+
+/// [`lag_pieces`] with a table of the lag's exponentials kept between moves (an
+/// environment's moves meet the same few piece lengths): the pieces are bit for bit
+/// those of [`lag_pieces`].
+pub fn lag_pieces_with(
+    motor: &MotorConfig,
+    axle_track: f64,
+    start: [f64; 2],
+    plan: &MovePlan,
+    table: &mut LagTable,
     mut emit: impl FnMut(Piece) -> bool,
 ) -> [f64; 2] {
     let target = plan.target;
@@ -312,7 +333,7 @@ pub fn lag_pieces(
         .max(start[1].abs());
     let mut speeds = start;
     let mut t = 0.0;
-    let mut grid = LagGrid::new(tau);
+    let grid = table.for_motor(motor);
     while t < plan.duration {
         let gap = [speeds[0] - target[0], speeds[1] - target[1]];
         let gap_max = gap[0].abs().max(gap[1].abs());
@@ -356,12 +377,15 @@ pub fn lag_pieces(
     speeds
 }
 
-/// The exponentials of the lag for pieces of `substep · 2^k`, computed once per move
-/// (a move's pieces and their doubling search meet the same few lengths again and again).
-/// Each value is the same expression of the same `dt` as the direct computation, so the
-/// results are bit for bit those of [`mean_speeds`] and [`end_speeds`].
+/// The exponentials of the lag for pieces of `substep · 2^k`, each computed once (a
+/// move's pieces and their doubling search meet the same few lengths again and again, and
+/// so do all the moves of an environment). Each value is the same expression of the same
+/// `dt` as the direct computation, so the results are bit for bit those of
+/// [`mean_speeds`] and [`end_speeds`].
+#[derive(Clone, Debug)]
 struct LagGrid {
     tau: f64,
+    substep: f64,
     /// `−expm1(−dt/τ)` per k, NaN while not computed.
     mean: [f64; LAG_GRID],
     /// `exp(−dt/τ)` per k, NaN while not computed.
@@ -371,10 +395,30 @@ struct LagGrid {
 /// Piece lengths kept by [`LagGrid`] (substep · 2^k for k below this).
 const LAG_GRID: usize = 24;
 
+/// The table of the lag's exponentials that [`lag_pieces_with`] keeps between moves
+/// (filled as piece lengths are met; refilled when the motor's time constant or sub-step
+/// changes).
+#[derive(Clone, Debug, Default)]
+pub struct LagTable(Option<LagGrid>);
+
+impl LagTable {
+    fn for_motor(&mut self, motor: &MotorConfig) -> &mut LagGrid {
+        let (tau, substep) = (motor.time_constant, motor.substep);
+        match &mut self.0 {
+            Some(g)
+                if g.tau.to_bits() == tau.to_bits() && g.substep.to_bits() == substep.to_bits() => {
+            }
+            slot => *slot = Some(LagGrid::new(tau, substep)),
+        }
+        self.0.as_mut().expect("just filled")
+    }
+}
+
 impl LagGrid {
-    fn new(tau: f64) -> Self {
+    fn new(tau: f64, substep: f64) -> Self {
         LagGrid {
             tau,
+            substep,
             mean: [f64::NAN; LAG_GRID],
             end: [f64::NAN; LAG_GRID],
         }
@@ -586,6 +630,39 @@ mod tests {
         assert!((dist[0] - exact(0.048)).abs() < 1e-6);
         assert!((dist[1] - exact(0.02)).abs() < 1e-6);
         assert!((end[0] - 0.048).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_kept_lag_table_gives_the_same_pieces() {
+        // One table over many moves (and a change of motor) against a fresh one per move.
+        let mut table = LagTable::default();
+        let mut rng = crate::rng::stream(9, &[]);
+        let mut start = [0.0, 0.0];
+        for i in 0..200 {
+            let motor = MotorConfig {
+                time_constant: if i < 100 { 0.15 } else { 0.3 },
+                ..MotorConfig::default()
+            };
+            let target = [rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05)];
+            let duration = [4.0, 1.0, 0.03][i % 3];
+            let plan = MovePlan {
+                target,
+                final_rotation: 0.0,
+                duration,
+            };
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            let end_a = lag_pieces(&motor, L, start, &plan, |p| {
+                a.push(p);
+                true
+            });
+            let end_b = lag_pieces_with(&motor, L, start, &plan, &mut table, |p| {
+                b.push(p);
+                true
+            });
+            assert_eq!(a, b);
+            assert_eq!(end_a, end_b);
+            start = end_a;
+        }
     }
 
     #[test]

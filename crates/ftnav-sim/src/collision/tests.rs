@@ -312,6 +312,31 @@ proptest! {
     }
 
     #[test]
+    fn near_walls_give_the_same_contact(
+        walls in prop::collection::vec(wall_strategy(), 1..8),
+        path in path_strategy(),
+        half in 0.05..3.0f64,
+    ) {
+        // The walls gathered around the path's start for a box of any size: the same
+        // contact as the broadphase query (tested against them when they cover the path,
+        // queried otherwise), and no contact whenever the clearance says so.
+        let w = World::new(walls).unwrap();
+        let mut s = QueryScratch::new();
+        let at = path.start();
+        let mut near = NearWalls::default();
+        near.cover(&w, &Aabb::new(at, at).inflated(half), &mut s);
+        let plain = first_contact(&w, &path, R, &mut s);
+        let got = first_contact_near(&w, &path, R, Some(&near), &mut s);
+        prop_assert_eq!(got.map(f64::to_bits), plain.map(f64::to_bits));
+        let exact = w.segments().iter().map(|seg| seg.distance_to(at)).fold(f64::INFINITY, f64::min);
+        let bound = near.clearance(&w, at, half);
+        prop_assert!(bound <= exact + 1e-12, "clearance {} above the nearest wall {}", bound, exact);
+        if clear_along(bound, path.length(), R) {
+            prop_assert_eq!(plain, None);
+        }
+    }
+
+    #[test]
     fn huge_radius_arc_agrees_with_its_line(
         wall in wall_strategy(),
         x in -2.5..2.5f64, y in -2.5..2.5f64, heading in 0.0..TAU,

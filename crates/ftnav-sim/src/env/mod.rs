@@ -17,18 +17,19 @@
 //! a policy step — the fault-tolerant policy's perception moves use it, in the same
 //! simulator.
 
-use crate::collision::first_contact;
+use crate::collision::{clear_along, first_contact_near, NearWalls, CONTACT_SLOP};
 use crate::config::ConfigError;
 pub use crate::config::{EpisodeConfig, SimConfig};
 use crate::coverage::CoverageGrid;
 use crate::detect::{to_mm, FaultDetector, SensorDetection, XiMode};
 use crate::faults::{FaultSpec, FaultState, N_SENSORS};
+use crate::geom::Aabb;
 use crate::geom::Pose;
 use crate::record::{MoveKind, MoveLog, MoveRecord};
 pub use crate::reward::{ForwardBasis, RewardConfig};
 use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
-use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
+use crate::robot::{arc_motion, lag_pieces_with, LagTable, MovePlan, RobotState, WheelCommand};
 use crate::sensor::SensorRig;
 use crate::world::start::{sample_start_pose_with, StartError};
 use crate::world::{arena::MapError, QueryScratch, World};
@@ -206,6 +207,10 @@ pub struct Env {
     fixed_start: Option<Pose>,
     rig: SensorRig,
     scratch: QueryScratch,
+    /// The walls near the current move (one broadphase query per move).
+    near: NearWalls,
+    /// The motor lag's exponentials, kept between moves.
+    lag: LagTable,
     state: RobotState,
     faults: FaultState,
     detector: FaultDetector,
@@ -253,6 +258,8 @@ impl Env {
             fixed_start,
             rig: SensorRig::new(&cfg.sensors, cfg.robot.radius),
             scratch: QueryScratch::new(),
+            near: NearWalls::default(),
+            lag: LagTable::default(),
             state: RobotState::default(),
             faults: FaultState::default(),
             detector: FaultDetector::new(cfg.detection.detector, cfg.sensors.max_range),
@@ -295,6 +302,7 @@ impl Env {
         self.world = world;
         self.world_seed = None;
         self.pinned = true;
+        self.near.clear();
         self.coverage.reset(self.world.bounds());
         if let Some(m) = &mut self.map {
             m.reset(self.world.bounds());
@@ -424,6 +432,7 @@ impl Env {
             if self.world_seed != Some(maze_seed) {
                 self.world = Arc::new(self.cfg.world.build(&self.cfg.maze, maze_seed)?);
                 self.world_seed = Some(maze_seed);
+                self.near.clear();
             }
         }
         let clearance = self.cfg.robot.radius + self.cfg.episode.start_margin;
@@ -597,6 +606,22 @@ impl Env {
         let plan = MovePlan::new(robot, cmd, gains, seconds, &mut self.streams.motion);
         let world = &*self.world;
         let scratch = &mut self.scratch;
+        // Every wheel speed of the move lies between its start and its target, so the
+        // centre stays within `speed · duration` of where it starts.
+        let speed = plan
+            .target
+            .iter()
+            .chain(&self.state.wheel_speeds)
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let reach = speed * seconds * (1.0 + 1e-9) + robot.radius + 2.0 * CONTACT_SLOP + 1e-6;
+        let at = self.state.pose.position();
+        self.near
+            .cover(world, &Aabb::new(at, at).inflated(reach), scratch);
+        let near = &self.near;
+        // Each piece starts within the length of the pieces before it from `at`: while
+        // the walls are farther than that, a piece cannot touch them and is not tested.
+        let clearance = near.clearance(world, at, reach);
+        let mut travelled = 0.0;
         let coverage = &mut self.coverage;
         let map = &mut self.map;
         let trace = &mut self.trace;
@@ -606,14 +631,21 @@ impl Env {
         let mut distance = 0.0;
         let mut wheel_dist = [0.0f64; 2];
         let mut moved_time = 0.0;
-        let end_speeds = lag_pieces(
+        let end_speeds = lag_pieces_with(
             &robot.motor,
             robot.axle_track,
             self.state.wheel_speeds,
             &plan,
+            &mut self.lag,
             |piece| {
                 let (path, end) = arc_motion(&pose, piece.speeds, robot.axle_track, piece.duration);
-                let (path, end, dt) = match first_contact(world, &path, robot.radius, scratch) {
+                travelled += path.length();
+                let contact = if clear_along(clearance, travelled, robot.radius) {
+                    None
+                } else {
+                    first_contact_near(world, &path, robot.radius, Some(near), scratch)
+                };
+                let (path, end, dt) = match contact {
                     Some(t) => {
                         collided = true;
                         let dt = piece.duration * t;

@@ -150,7 +150,7 @@ impl SegmentGrid {
 
     /// Inclusive cell ranges `(c0, r0, c1, r1)` overlapped by a box, clamped to the grid.
     #[inline]
-    fn cell_range(&self, b: &Aabb) -> (usize, usize, usize, usize) {
+    pub(crate) fn cell_range(&self, b: &Aabb) -> (usize, usize, usize, usize) {
         // Truncating a value clamped at 0 equals its floor, without a libm call.
         let clamp_c = |v: f64| (v.max(0.0) as usize).min(self.cols - 1);
         let clamp_r = |v: f64| (v.max(0.0) as usize).min(self.rows - 1);
