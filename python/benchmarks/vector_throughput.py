@@ -11,11 +11,15 @@ Measured, interleaved (every repetition measures every row once; the table gives
   random actions (``envs.action_space.sample()`` every step), N = 1, 64, 1024;
 - ``sync``: Gymnasium's ``SyncVectorEnv`` over ``ftnav.MazeEnv``, same actions;
 - ``make_vec policy=simple``: the shipped simple policy stepping the vector env in Rust;
-- ``make_vec num_threads=2``: two worker threads on two cores (wall-clock rate).
+- ``make_vec num_threads=2``: two worker threads on two cores.
 
 Single-threaded rows run pinned to one core (``--core``, default 0; the two-thread row on
 that core and the next), and their rate is per CPU second of this process (per wall-clock
-second also given: lower when other processes share the core).
+second also given: lower when other processes share the core). The two-thread row's
+wall-clock rate over the one-thread row's is the speed-up on two cores, which needs both
+cores free; its rate per CPU second (of both threads) over the one-thread row's is the
+parallel efficiency, which other processes on the cores do not change: near 1 means the
+threads add no work, so two free cores step about twice as fast.
 
     python python/benchmarks/vector_throughput.py --repeats 5 --json out.json
 """
@@ -104,22 +108,27 @@ def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
             rows[f"sync, N={n}"] = functools.partial(measure, sync, s)
     with_policy = gymnasium.make_vec("ftnav/Maze-v0", num_envs=big, num_threads=1, policy="simple")
     rows[f"make_vec policy=simple, N={big}"] = lambda: measure(with_policy, s, policy=True)
-    rows[f"make_vec num_threads=2, N={big} (wall)"] = lambda: (measure(threaded, s)[1],) * 2
+    rows[f"make_vec num_threads=2, N={big}"] = lambda: measure(threaded, s)
 
+    load = [os.getloadavg()[0]] if hasattr(os, "getloadavg") else []
     runs: Dict[str, List[Tuple[float, float]]] = {k: [] for k in rows}
     for r in range(args.repeats):
         for name, run in rows.items():
             runs[name].append(run())
         print(f"repetition {r + 1}/{args.repeats} done", flush=True)
 
+    if load:
+        load.append(os.getloadavg()[0])
+        print(f"load average (1 min) at the start and the end: {load[0]:.2f}, {load[1]:.2f} on {os.cpu_count()} cores")
     med = {k: statistics.median(c for c, _ in v) for k, v in runs.items()}
     wall = {k: statistics.median(w for _, w in v) for k, v in runs.items()}
     ref = med["rust reference (policy steps)"]
     print()
-    print("| row | env steps/CPU-s | steps/wall-s | vs rust reference |")
-    print("|---|---:|---:|---:|")
+    rand = med[f"rust random, N={big}"]
+    print("| row | env steps/CPU-s | steps/wall-s | vs rust reference | vs rust random |")
+    print("|---|---:|---:|---:|---:|")
     for k in rows:
-        print(f"| {k} | {med[k]:,.0f} | {wall[k]:,.0f} | {med[k] / ref:.0%} |")
+        print(f"| {k} | {med[k]:,.0f} | {wall[k]:,.0f} | {med[k] / ref:.0%} | {med[k] / rand:.0%} |")
     print()
     pairs = {}
     for n in sync_sizes:
@@ -131,8 +140,15 @@ def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     pairs[f"make_vec / rust reference, N={big}"] = statistics.median(
         a[0] / b[0] for a, b in zip(runs[f"make_vec, N={big}"], runs["rust reference (policy steps)"])
     )
-    pairs[f"2 threads / 1 thread, N={big}"] = statistics.median(
-        a[0] / b[1] for a, b in zip(runs[f"make_vec num_threads=2, N={big} (wall)"], runs[f"make_vec, N={big}"])
+    two_runs = runs[f"make_vec num_threads=2, N={big}"]
+    pairs[f"2 threads / 1 thread (wall clock: speed-up), N={big}"] = statistics.median(
+        a[1] / b[1] for a, b in zip(two_runs, runs[f"make_vec, N={big}"])
+    )
+    pairs[f"2 threads / 1 thread (per CPU second: parallel efficiency), N={big}"] = statistics.median(
+        a[0] / b[0] for a, b in zip(two_runs, runs[f"make_vec, N={big}"])
+    )
+    pairs[f"make_vec policy=simple / rust reference, N={big}"] = statistics.median(
+        a[0] / b[0] for a, b in zip(runs[f"make_vec policy=simple, N={big}"], runs["rust reference (policy steps)"])
     )
     for k, v in pairs.items():
         print(f"{k}: {v:.2f}× (median of paired runs)")
@@ -140,7 +156,7 @@ def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     if args.json:
         with open(args.json, "w") as f:
             json.dump(
-                {"numpy": np.__version__, "gymnasium": gymnasium.__version__, "rows": out, "ratios": pairs},
+                {"numpy": np.__version__, "gymnasium": gymnasium.__version__, "load": load, "rows": out, "ratios": pairs},
                 f,
                 indent=1,
             )

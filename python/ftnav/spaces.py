@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from gymnasium import spaces
 
@@ -60,3 +62,34 @@ def action_space(step: str = "wheels") -> spaces.Box:
     the next step's three perception moves (left, right) of 1 s each.
     """
     return spaces.Box(-1.0, 1.0, shape=(8 if step == "fault-tolerant" else 2,), dtype=np.float64)
+
+
+class _BoundedBox(spaces.Box):
+    """A ``Box`` bounded on every side whose ``sample()`` skips the per-call masks of
+    ``Box.sample``: the same draws from ``np_random`` and the same values (tested), in a
+    fraction of the time for a batch of actions."""
+
+    def __init__(self, low: np.ndarray, high: np.ndarray, dtype: type = np.float64):
+        super().__init__(low, high, dtype=dtype)
+        if not (self.dtype.kind == "f" and self.is_bounded("both")):
+            raise ValueError("_BoundedBox: expected a float Box bounded on every side")
+        low, high = self.low.reshape(-1).copy(), self.high.reshape(-1).copy()
+        # Equal bounds everywhere (the action spaces): scalar bounds draw the same values
+        # as the arrays, without numpy broadcasting them.
+        self._low: Any = float(low[0]) if (low == low[0]).all() else low
+        self._high: Any = float(high[0]) if (high == high[0]).all() else high
+        self._size = low.shape
+
+    def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
+        if mask is not None or probability is not None:
+            return super().sample(mask, probability)
+        values = self.np_random.uniform(low=self._low, high=self._high, size=self._size)
+        return values.reshape(self.shape).astype(self.dtype)
+
+
+def batched_action_space(single: spaces.Box, n: int) -> spaces.Box:
+    """The action space of a batch of ``n`` environments (as ``batch_space``), with the fast
+    ``sample()`` of :class:`_BoundedBox`."""
+    low = np.broadcast_to(single.low, (n,) + single.shape)
+    high = np.broadcast_to(single.high, (n,) + single.shape)
+    return _BoundedBox(np.array(low), np.array(high), dtype=single.dtype.type)

@@ -11,7 +11,7 @@ from gymnasium.vector.utils import batch_space
 from . import _ftnav
 from ._config import config_args, fault_list, faults_arg, float_array, positive_int, seed_arg, world_arg
 from .envs import REGISTERED_MAX_EPISODE_STEPS, check_episode_limit
-from .spaces import action_space, fault_tolerant_observation_space, observation_space
+from .spaces import action_space, batched_action_space, fault_tolerant_observation_space, observation_space
 
 _RESET_OPTIONS = ("fault", "faults", "maze_seed", "perception")
 
@@ -33,6 +33,34 @@ def _autoreset_arg(mode: Any) -> AutoresetMode:
             "over ftnav.MazeEnv for DISABLED)"
         )
     return m
+
+
+def _layout(n: int, dim: int) -> Dict[str, Tuple[int, int, int]]:
+    """Where each array lies in the buffer a step of ``n`` envs returns (the order of
+    ``batch.rs``'s ``pack``): (block, start, stop) in the block's elements, the blocks
+    being the float64 arrays (0), the episode seeds (1, uint64), the scenarios (2,
+    uint32) and the flags (3, bool)."""
+    f64 = [("obs", n * dim), ("reward", n), ("pose", 3 * n), ("distance", n), ("coverage_cells", n), ("step", n)]
+    out, at = {}, 0
+    for name, count in f64:
+        out[name] = (0, at, at + count)
+        at += count
+    out["episode_seed"] = (1, 0, n)
+    out["scenario"] = (2, 0, n)
+    for k, (name, count) in enumerate([("terminated", n), ("truncated", n), ("working", 3 * n)]):
+        start = (0, n, 2 * n)[k]
+        out[name] = (3, start, start + count)
+    return out
+
+
+def _blocks(buf: bytearray, n: int, dim: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The four typed blocks of a step's buffer (views of it)."""
+    n64 = n * (dim + 7)
+    f = np.frombuffer(buf, np.float64, n64, 0)
+    seeds = np.frombuffer(buf, np.uint64, n, 8 * n64)
+    scenario = np.frombuffer(buf, np.uint32, n, 8 * (n64 + n))
+    flags = np.frombuffer(buf, np.bool_, 5 * n, 8 * (n64 + n) + 4 * n)
+    return f, seeds, scenario, flags
 
 
 class MazeVectorEnv(VectorEnv):
@@ -143,11 +171,12 @@ class MazeVectorEnv(VectorEnv):
             self.single_observation_space = observation_space(observation, sim.encoder_bound)
         self.single_action_space = action_space(step)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.action_space = batched_action_space(self.single_action_space, num_envs)
         self._dim = sim.observation_size
         self._adim = sim.action_size
         self._seeded = False
         self._mask = np.ones(num_envs, dtype=np.bool_)
+        self._layout = _layout(num_envs, self._dim)
         self._fault_table()
 
     @property
@@ -165,6 +194,8 @@ class MazeVectorEnv(VectorEnv):
         names: List[List[str]] = self._sim.fault_names()
         self._fault_names = np.array([n for env in names for n in env], dtype=object)
         self._fault_offsets = np.cumsum([0] + [len(env) for env in names[:-1]]).astype(np.int64)
+        # Every env with one fixed scenario: the names never change.
+        self._fixed_faults = self._fault_names.copy() if all(len(env) == 1 for env in names) else None
 
     def reset(
         self,
@@ -221,56 +252,54 @@ class MazeVectorEnv(VectorEnv):
             )
         return self._unpack(self._sim.step(a.tobytes()))
 
-    def _unpack(self, out: Dict[str, Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+    def _names(self, scenario: np.ndarray) -> np.ndarray:
+        if self._fixed_faults is not None:
+            return self._fixed_faults.copy()
+        names: np.ndarray = self._fault_names[self._fault_offsets + scenario]
+        return names
+
+    def _arrays(self, buf: bytearray, mask: np.ndarray) -> Tuple[Dict[str, np.ndarray], Dict[str, Any]]:
+        """The arrays of one step's buffer (views of it, see ``_layout``) and their info dict."""
         n = self.num_envs
-        self._episode_seeds = out["episode_seed"]
-        obs = np.frombuffer(out["obs"], dtype=np.float64).reshape(n, self._dim)
-        reward = np.frombuffer(out["reward"], dtype=np.float64)
-        terminated = np.frombuffer(out["terminated"], dtype=np.bool_)
-        truncated = np.frombuffer(out["truncated"], dtype=np.bool_)
-        mask = self._mask
-        scenario = np.frombuffer(out["scenario"], dtype=np.uint32)
+        blocks = _blocks(buf, n, self._dim)
+        a = {k: blocks[b][lo:hi] for k, (b, lo, hi) in self._layout.items()}
         info = {
-            "pose": np.frombuffer(out["pose"], dtype=np.float64).reshape(n, 3),
+            "pose": a["pose"].reshape(n, 3),
             "_pose": mask,
-            "distance": np.frombuffer(out["distance"], dtype=np.float64),
+            "distance": a["distance"],
             "_distance": mask,
-            "coverage_cells": np.frombuffer(out["coverage_cells"], dtype=np.float64),
+            "coverage_cells": a["coverage_cells"],
             "_coverage_cells": mask,
-            "step": np.frombuffer(out["step"], dtype=np.float64),
+            "step": a["step"],
             "_step": mask,
-            "working": np.frombuffer(out["working"], dtype=np.bool_).reshape(n, 3),
+            "working": a["working"].reshape(n, 3),
             "_working": mask,
-            "fault": self._fault_names[self._fault_offsets + scenario],
+            "fault": self._names(a["scenario"]),
             "_fault": mask,
         }
-        if "final" in out:
-            f = out["final"]
-            ended = np.frombuffer(f["ended"], dtype=np.bool_)
-            fscenario = np.frombuffer(f["scenario"], dtype=np.uint32)
-            info["final_obs"] = np.frombuffer(f["obs"], dtype=np.float64).reshape(n, self._dim)
+        return a, info
+
+    def _unpack(self, out: Tuple[bytearray, Optional[bytearray]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        # Every step returns new buffers: the arrays of a step are never overwritten by
+        # the next one.
+        buf, finals = out
+        a, info = self._arrays(buf, self._mask)
+        self._episode_seeds = a["episode_seed"]
+        obs = a["obs"].reshape(self.num_envs, self._dim)
+        if finals is not None:
+            n = self.num_envs
+            ended = np.frombuffer(finals, dtype=np.bool_, count=n, offset=len(buf))
+            f, final_info = self._arrays(finals, ended)
+            info["final_obs"] = f["obs"].reshape(n, self._dim)
             info["_final_obs"] = ended
-            info["final_info"] = {
-                "pose": np.frombuffer(f["pose"], dtype=np.float64).reshape(n, 3),
-                "_pose": ended,
-                "distance": np.frombuffer(f["distance"], dtype=np.float64),
-                "_distance": ended,
-                "coverage_cells": np.frombuffer(f["coverage_cells"], dtype=np.float64),
-                "_coverage_cells": ended,
-                "step": np.frombuffer(f["step"], dtype=np.float64),
-                "_step": ended,
-                "working": np.frombuffer(f["working"], dtype=np.bool_).reshape(n, 3),
-                "_working": ended,
-                "fault": self._fault_names[self._fault_offsets + fscenario],
-                "_fault": ended,
-            }
+            info["final_info"] = final_info
             info["_final_info"] = ended
-        return obs, reward, terminated, truncated, info
+        return obs, a["reward"], a["terminated"], a["truncated"], info
 
     @property
     def episode_seeds(self) -> np.ndarray:
         """The simulator seed of each environment's current episode (uint64)."""
-        return np.frombuffer(self._episode_seeds, dtype=np.uint64).copy()
+        return self._episode_seeds.copy()
 
     def close_extras(self, **kwargs: Any) -> None:
         self._sim.close()

@@ -1,11 +1,11 @@
-//! The batch's data: each environment's output of a step, the contiguous arrays handed
-//! to numpy, the actions read from their bytes, and the memory check of a batch size.
+//! The batch's data: each environment's output of a step, the one buffer of the batch's
+//! arrays handed to numpy, the actions read from their bytes, and the memory check of a
+//! batch size.
 
 use crate::common::arg_error;
 use crate::runner::FT_OBS;
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
-use pyo3::types::PyByteArray;
 
 /// Values of one environment's step, gathered into the batch arrays afterwards.
 #[derive(Clone, Copy, Debug)]
@@ -52,75 +52,61 @@ impl Default for Out {
     }
 }
 
-/// The batch outputs of the last reset or step, one contiguous array per output.
-#[derive(Default)]
-pub struct Batch {
-    /// N × D observations.
-    pub obs: Vec<f64>,
-    /// Rewards.
-    pub reward: Vec<f64>,
-    /// Collision flags (0 or 1).
-    pub terminated: Vec<u8>,
-    /// Step-limit flags (0 or 1).
-    pub truncated: Vec<u8>,
-    /// N × 3 poses.
-    pub pose: Vec<f64>,
-    /// Distances.
-    pub distance: Vec<f64>,
-    /// Visited reward cells.
-    pub coverage_cells: Vec<f64>,
-    /// Policy steps.
-    pub step: Vec<f64>,
-    /// N × 3 ξ flags (0 or 1).
-    pub working: Vec<u8>,
-    /// Episode seeds.
-    pub episode_seed: Vec<u64>,
-    /// Fault scenario indices.
-    pub scenario: Vec<u32>,
+/// Bytes one environment takes in a packed batch of observations of `dim` values
+/// ([`pack`]): eight 8-byte fields besides the observation, the scenario (4 bytes) and five
+/// flags.
+pub const fn packed_env_bytes(dim: usize) -> usize {
+    8 * (dim + 8) + 4 + 5
 }
 
-impl Batch {
-    /// Gathers every environment's output (the first `dim` observation values of each).
-    pub fn gather<'a>(&mut self, outs: impl Iterator<Item = &'a Out>, dim: usize) {
-        let b = self;
-        for v in [&mut b.obs, &mut b.reward, &mut b.pose, &mut b.distance] {
-            v.clear();
-        }
-        b.coverage_cells.clear();
-        b.step.clear();
-        b.terminated.clear();
-        b.truncated.clear();
-        b.working.clear();
-        b.episode_seed.clear();
-        b.scenario.clear();
-        for o in outs {
-            b.obs.extend_from_slice(&o.obs[..dim]);
-            b.reward.push(o.reward);
-            b.terminated.push(u8::from(o.terminated));
-            b.truncated.push(u8::from(o.truncated));
-            b.pose.extend_from_slice(&o.pose);
-            b.distance.push(o.distance);
-            b.coverage_cells.push(f64::from(o.coverage_cells));
-            b.step.push(f64::from(o.step));
-            b.working.extend(o.working.map(u8::from));
-            b.episode_seed.push(o.episode_seed);
-            b.scenario.push(o.scenario);
+/// Writes the outputs of a batch into one buffer of [`packed_env_bytes`] per environment,
+/// array after array in native byte order: `obs` (N × dim float64), `reward`, `pose`
+/// (N × 3), `distance`, `coverage_cells`, `step` (float64), `episode_seed` (uint64),
+/// `scenario` (uint32), `terminated`, `truncated` and `working` (N × 3) (uint8). The
+/// 8-byte arrays come first, so every array starts aligned to its type.
+pub fn pack<'a>(buf: &mut [u8], outs: impl Iterator<Item = &'a Out> + Clone, dim: usize) {
+    let mut at = 0;
+    let mut put = |bytes: &[u8]| {
+        buf[at..at + bytes.len()].copy_from_slice(bytes);
+        at += bytes.len();
+    };
+    for o in outs.clone() {
+        for v in &o.obs[..dim] {
+            put(&v.to_ne_bytes());
         }
     }
-}
-
-/// A bytearray holding `values` in native byte order (numpy wraps it without copying).
-pub fn bytes_of<'py, T: Copy, const N: usize>(
-    py: Python<'py>,
-    values: &[T],
-    to_bytes: impl Fn(T) -> [u8; N],
-) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, values.len() * N, |buf| {
-        for (chunk, v) in buf.chunks_exact_mut(N).zip(values) {
-            chunk.copy_from_slice(&to_bytes(*v));
+    for o in outs.clone() {
+        put(&o.reward.to_ne_bytes());
+    }
+    for o in outs.clone() {
+        for v in o.pose {
+            put(&v.to_ne_bytes());
         }
-        Ok(())
-    })
+    }
+    for o in outs.clone() {
+        put(&o.distance.to_ne_bytes());
+    }
+    for o in outs.clone() {
+        put(&f64::from(o.coverage_cells).to_ne_bytes());
+    }
+    for o in outs.clone() {
+        put(&f64::from(o.step).to_ne_bytes());
+    }
+    for o in outs.clone() {
+        put(&o.episode_seed.to_ne_bytes());
+    }
+    for o in outs.clone() {
+        put(&o.scenario.to_ne_bytes());
+    }
+    for o in outs.clone() {
+        put(&[u8::from(o.terminated)]);
+    }
+    for o in outs.clone() {
+        put(&[u8::from(o.truncated)]);
+    }
+    for o in outs {
+        put(&o.working.map(u8::from));
+    }
 }
 
 /// Bytes one environment of the batch needs at most: its slot, and its own world, grids
@@ -157,6 +143,19 @@ fn available_memory() -> Option<usize> {
 
 /// The actions of a batch from their bytes (N × A float64), checked; errors name `arg`.
 pub fn action_values(bytes: &[u8], n: usize, a: usize, arg: &str) -> PyResult<Vec<f64>> {
+    let mut values = Vec::new();
+    read_actions(bytes, n, a, arg, &mut values)?;
+    Ok(values)
+}
+
+/// [`action_values`] into `values` (its allocation reused from step to step).
+pub fn read_actions(
+    bytes: &[u8],
+    n: usize,
+    a: usize,
+    arg: &str,
+    values: &mut Vec<f64>,
+) -> PyResult<()> {
     if bytes.len() != n * a * 8 {
         return Err(arg_error(
             arg,
@@ -167,10 +166,12 @@ pub fn action_values(bytes: &[u8], n: usize, a: usize, arg: &str) -> PyResult<Ve
             ),
         ));
     }
-    let values: Vec<f64> = bytes
-        .chunks_exact(8)
-        .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
-        .collect();
+    values.clear();
+    values.extend(
+        bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes"))),
+    );
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
         return Err(arg_error(
             arg,
@@ -181,7 +182,7 @@ pub fn action_values(bytes: &[u8], n: usize, a: usize, arg: &str) -> PyResult<Ve
             ),
         ));
     }
-    Ok(values)
+    Ok(())
 }
 
 /// Wheel speeds in [−1, 1] (three perception moves) as motor units.

@@ -6,7 +6,9 @@
 //! episode with reward 0 and both flags false. With a policy (`policy=`), the batch is
 //! stepped by that policy inside Rust (each environment with its own instance of it).
 
-use crate::batch::{action_values, bytes_of, check_size, motor_units, Batch, Out};
+use crate::batch::{
+    action_values, check_size, motor_units, pack, packed_env_bytes, read_actions, Out,
+};
 use crate::common::{arg_error, encoder_bound, new_env, sim_config, ObsKind};
 use crate::faults::FaultChoice;
 use crate::policy::PyPolicy;
@@ -15,7 +17,7 @@ use ftnav_learn::policy::Policy;
 use ftnav_sim::env::Step;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyDict, PyTuple};
+use pyo3::types::{PyByteArray, PyTuple};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -111,9 +113,8 @@ pub struct VecSim {
     /// Same-step autoreset (else next-step).
     same_step: bool,
     closed: bool,
-    out: Batch,
-    /// The last steps of the episodes that the last step ended (same-step autoreset).
-    finals: Batch,
+    /// The actions of the last step (its allocation reused).
+    actions: Vec<f64>,
 }
 
 /// Everything a `VecSim` is rebuilt from (its pickled state, as JSON).
@@ -226,8 +227,7 @@ impl VecSim {
             policy: policy_state,
             same_step,
             closed: false,
-            out: Batch::default(),
-            finals: Batch::default(),
+            actions: Vec::new(),
         })
     }
 
@@ -317,7 +317,7 @@ impl VecSim {
         py: Python<'py>,
         seeds: Vec<Option<u64>>,
         perception: Option<&[u8]>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyTuple>> {
         self.check_open("reset")?;
         let n = self.slots.len();
         let perception: Vec<[i32; 6]> = match perception {
@@ -363,18 +363,18 @@ impl VecSim {
 
     /// Steps every environment with `actions`: N × A float64 wheel speeds in [−1, 1]
     /// (row-major bytes; A = [`VecSim::action_size`]), or, with a policy, `None` (the policy
-    /// acts). Returns a dict of bytearrays: `obs` (N × D float64), `reward` (float64),
-    /// `terminated`, `truncated` (uint8), `pose` (N × 3 float64), `distance` (float64),
-    /// `coverage_cells`, `step` (float64), `working` (N × 3 uint8), `episode_seed`
-    /// (uint64), `scenario` (uint32, the index into the env's [`VecSim::fault_names`]);
-    /// with same-step autoreset also `final`: the same arrays of the last steps of the
-    /// episodes this step ended, and `ended` (uint8) marking them.
+    /// acts). Returns `(arrays, finals)`: `arrays` one new bytearray holding the batch's
+    /// arrays one after the other (`obs` N × D float64, `reward`, `pose` N × 3, `distance`,
+    /// `coverage_cells`, `step` float64, `episode_seed` uint64, `scenario` uint32 — the
+    /// index into the env's [`VecSim::fault_names`] —, `terminated`, `truncated`, `working`
+    /// N × 3 uint8); `finals` None, or with same-step autoreset the same arrays of the last
+    /// steps of the episodes this step ended followed by `ended` (N uint8) marking them.
     #[pyo3(signature = (actions))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: Option<&[u8]>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyTuple>> {
         self.check_open("step")?;
         if self.slots.iter().any(|s| !s.runner.started()) {
             return Err(PyRuntimeError::new_err(
@@ -383,8 +383,11 @@ impl VecSim {
         }
         let n = self.slots.len();
         let a = self.settings.mode.action_size();
-        let values = match (actions, self.policy.is_some()) {
-            (None, true) => vec![0.0; n * a],
+        match (actions, self.policy.is_some()) {
+            (None, true) => {
+                self.actions.clear();
+                self.actions.resize(n * a, 0.0);
+            }
             (Some(_), true) => {
                 return Err(arg_error(
                     "actions",
@@ -395,8 +398,9 @@ impl VecSim {
                 "actions",
                 "expected the batch's actions (only a vector env with a policy steps without them)",
             )),
-            (Some(bytes), false) => action_values(bytes, n, a, "actions")?,
-        };
+            (Some(bytes), false) => read_actions(bytes, n, a, "actions", &mut self.actions)?,
+        }
+        let values = &self.actions;
         let settings = &self.settings;
         let same_step = self.same_step;
         let slots = &mut self.slots;
@@ -496,27 +500,6 @@ impl VecSim {
     }
 }
 
-/// The batch's arrays as a dict of bytearrays (see [`VecSim::step`]).
-fn arrays<'py>(py: Python<'py>, b: &Batch) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let f64s = |v: &[f64]| bytes_of(py, v, f64::to_ne_bytes);
-    d.set_item("obs", f64s(&b.obs)?)?;
-    d.set_item("reward", f64s(&b.reward)?)?;
-    d.set_item("terminated", PyByteArray::new(py, &b.terminated))?;
-    d.set_item("truncated", PyByteArray::new(py, &b.truncated))?;
-    d.set_item("pose", f64s(&b.pose)?)?;
-    d.set_item("distance", f64s(&b.distance)?)?;
-    d.set_item("coverage_cells", f64s(&b.coverage_cells)?)?;
-    d.set_item("step", f64s(&b.step)?)?;
-    d.set_item("working", PyByteArray::new(py, &b.working))?;
-    d.set_item(
-        "episode_seed",
-        bytes_of(py, &b.episode_seed, u64::to_ne_bytes)?,
-    )?;
-    d.set_item("scenario", bytes_of(py, &b.scenario, u32::to_ne_bytes)?)?;
-    Ok(d)
-}
-
 fn runtime(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
@@ -561,7 +544,8 @@ impl VecSim {
         Ok(())
     }
 
-    fn batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// The outputs of the last reset or step (see [`VecSim::step`]).
+    fn batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         if let Some((i, e)) = self
             .slots
             .iter_mut()
@@ -573,25 +557,27 @@ impl VecSim {
             )));
         }
         let dim = self.settings.obs_size();
-        self.out.gather(self.slots.iter().map(|s| &s.out), dim);
-        let d = arrays(py, &self.out)?;
-        if self.same_step {
+        let n = self.slots.len();
+        let slots = &self.slots;
+        let arrays = PyByteArray::new_with(py, n * packed_env_bytes(dim), |buf| {
+            pack(buf, slots.iter().map(|s| &s.out), dim);
+            Ok(())
+        })?;
+        let finals = if self.same_step {
             let none = Out::default();
-            self.finals.gather(
-                self.slots
-                    .iter()
-                    .map(|s| s.final_out.as_ref().unwrap_or(&none)),
-                dim,
-            );
-            let f = arrays(py, &self.finals)?;
-            let ended: Vec<u8> = self
-                .slots
-                .iter()
-                .map(|s| u8::from(s.final_out.is_some()))
-                .collect();
-            f.set_item("ended", PyByteArray::new(py, &ended))?;
-            d.set_item("final", f)?;
-        }
-        Ok(d)
+            let size = n * packed_env_bytes(dim);
+            let f = PyByteArray::new_with(py, size + n, |buf| {
+                let outs = slots.iter().map(|s| s.final_out.as_ref().unwrap_or(&none));
+                pack(&mut buf[..size], outs, dim);
+                for (b, s) in buf[size..].iter_mut().zip(slots) {
+                    *b = u8::from(s.final_out.is_some());
+                }
+                Ok(())
+            })?;
+            f.into_any()
+        } else {
+            py.None().into_bound(py)
+        };
+        PyTuple::new(py, [arrays.into_any(), finals])
     }
 }

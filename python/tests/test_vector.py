@@ -118,3 +118,104 @@ def test_same_step_autoreset_equals_single_envs(num_threads):
             assert np.array_equal(i1["final_info"]["pose"][k], i2["final_info"]["pose"][k])
         ends += int(done.sum())
     assert ends > n
+
+
+def _snapshot(value):
+    """A deep copy of a step's arrays and info (nested dicts of arrays)."""
+    if isinstance(value, dict):
+        return {k: _snapshot(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return tuple(_snapshot(v) for v in value)
+    return np.array(value, copy=True)
+
+
+def _same(a, b):
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, tuple):
+        return all(_same(x, y) for x, y in zip(a, b))
+    return a.dtype == b.dtype and np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_returned_arrays_are_not_overwritten_by_later_steps(mode):
+    """Every step returns new arrays (Gymnasium's copy semantics): what a step returned
+    is left as it was by the following steps and resets."""
+    envs = ftnav.MazeVectorEnv(num_envs=6, num_threads=1, autoreset_mode=mode, faults="all")
+    envs.action_space.seed(0)
+    kept = [envs.reset(seed=2)]
+    copies = [_snapshot(kept[0])]
+    for _ in range(40):
+        out = envs.step(envs.action_space.sample())
+        kept.append(out)
+        copies.append(_snapshot(out))
+    kept.append(envs.reset(seed=3))
+    copies.append(_snapshot(kept[-1]))
+    envs.step(envs.action_space.sample())
+    assert all(_same(k, c) for k, c in zip(kept, copies))
+    # Distinct steps do not share memory.
+    assert not np.shares_memory(kept[1][0], kept[2][0])
+    assert not np.shares_memory(kept[1][4]["pose"], kept[2][4]["pose"])
+
+
+def _trace(envs, steps, policy=False, seed=11):
+    envs.action_space.seed(seed)
+    out = [_snapshot(envs.reset(seed=seed))]
+    for _ in range(steps):
+        out.append(_snapshot(envs.step(None if policy else envs.action_space.sample())))
+    return out
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(policy="simple"),
+        dict(faults="all", observation="fault-aware", autoreset_mode="same_step"),
+        dict(observation="fault-aware", step="fault-tolerant", fault="front"),
+    ],
+)
+def test_thread_counts_give_identical_batches_with_policies_faults_and_steps(kwargs):
+    """Bit-identical batches (observations, rewards, flags, every info array, the ended
+    episodes' final observations) for 1, 2 and 4 threads, and from run to run."""
+    policy = "policy" in kwargs
+    traces = [
+        _trace(ftnav.MazeVectorEnv(num_envs=37, num_threads=t, **kwargs), 30, policy) for t in (1, 2, 4, 2)
+    ]
+    for other in traces[1:]:
+        assert all(_same(a, b) for a, b in zip(traces[0], other))
+
+
+@pytest.mark.parametrize("step,observation", [("wheels", "simple"), ("fault-tolerant", "fault-aware")])
+def test_action_space_samples_what_a_batched_box_samples(step, observation):
+    """The vector env's action space equals gymnasium's batch_space of the single one and
+    its faster sample() draws the same values from the same seed."""
+    from gymnasium.vector.utils import batch_space
+
+    envs = ftnav.MazeVectorEnv(num_envs=5, observation=observation, step=step)
+    ref = batch_space(envs.single_action_space, 5)
+    assert envs.action_space == ref
+    envs.action_space.seed(7)
+    ref.seed(7)
+    for _ in range(5):
+        a, b = envs.action_space.sample(), ref.sample()
+        assert a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b)
+        assert envs.action_space.contains(a)
+
+
+def test_benchmark_prints_the_vector_env_beside_the_simulator(tmp_path):
+    """The benchmark measures the vector env and the simulator's own batched stepping of
+    the same workload in one run and prints them side by side (tiny settings)."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "vector_throughput.py"
+    out = tmp_path / "bench.json"
+    args = ["--repeats", "1", "--seconds", "0.02", "--sizes", "1,4", "--sync-sizes", "4", "--json", str(out)]
+    text = subprocess.run([sys.executable, str(script), *args], cwd=tmp_path, check=True, capture_output=True, text=True).stdout
+    rows = {r["row"]: r for r in json.loads(out.read_text())["rows"]}
+    for row in ("rust reference (policy steps)", "rust random, N=4", "make_vec, N=4", "sync, N=4"):
+        assert row in rows and rows[row]["steps_per_cpu_s"] > 0
+        assert f"| {row} |" in text
+    assert "make_vec / rust random, N=4" in text and "parallel efficiency" in text
