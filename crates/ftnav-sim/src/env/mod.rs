@@ -200,7 +200,8 @@ impl Streams {
 /// [`Arc`] when they are fixed.
 #[derive(Clone, Debug)]
 pub struct Env {
-    cfg: SimConfig,
+    /// Shared by the clones of an environment (a batch's environments read one copy).
+    cfg: Arc<SimConfig>,
     world: Arc<World>,
     world_seed: Option<u64>,
     pinned: bool,
@@ -280,7 +281,7 @@ impl Env {
             tally: StepTally::default(),
             forward_distance: 0.0,
             farthest: 0.0,
-            cfg,
+            cfg: Arc::new(cfg),
         };
         env.set_record_map(false);
         Ok(env)
