@@ -83,7 +83,9 @@ def main(argv: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     sizes = [int(s) for s in args.sizes.split(",")]
     sync_sizes = [int(s) for s in args.sync_sizes.split(",") if s]
     big = max(sizes)
-    cores = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [args.core]
+    # Every core of the machine, not only those this process may run on now: started
+    # under `taskset -c 0`, the two-thread row still gets a second core.
+    cores = list(range(os.cpu_count() or 1))
     two = [args.core] + [c for c in cores if c != args.core][:1]
 
     pin(two)  # the worker threads of the two-thread env are created on two cores
