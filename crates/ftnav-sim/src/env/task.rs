@@ -2,16 +2,16 @@
 
 use super::error::EnvError;
 use super::types::{Info, Observation, ResetOptions, Step};
-use crate::collision::first_contact;
+use crate::collision::{clear_along, first_contact_near, NearWalls, CONTACT_SLOP};
 use crate::config::SimConfig;
 use crate::coverage::CoverageGrid;
 use crate::detect::{to_mm, FaultDetector, SensorDetection, XiMode};
 use crate::faults::{FaultSpec, FaultState, N_SENSORS};
-use crate::geom::Pose;
+use crate::geom::{Aabb, Pose};
 use crate::record::{MoveKind, MoveRecord, Recorder, Recording};
 use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
-use crate::robot::{arc_motion, lag_pieces, MovePlan, RobotState, WheelCommand};
+use crate::robot::{arc_motion, lag_pieces_with, LagTable, MovePlan, RobotState, WheelCommand};
 use crate::sensor::SensorRig;
 use crate::world::start::sample_start_pose_with;
 use crate::world::{QueryScratch, World};
@@ -64,13 +64,18 @@ impl Streams {
 /// [`Arc`] when they are fixed.
 #[derive(Clone, Debug)]
 pub struct Env {
-    cfg: SimConfig,
+    /// Shared by the clones of an environment (a batch's environments read one copy).
+    cfg: Arc<SimConfig>,
     world: Arc<World>,
     world_seed: Option<u64>,
     pinned: bool,
     fixed_start: Option<Pose>,
     rig: SensorRig,
     scratch: QueryScratch,
+    /// The walls near the current move (one broadphase query per move).
+    near: NearWalls,
+    /// The motor lag's exponentials, kept between moves.
+    lag: LagTable,
     pub(super) state: RobotState,
     faults: FaultState,
     detector: FaultDetector,
@@ -131,6 +136,8 @@ impl Env {
             fixed_start,
             rig: SensorRig::new(&cfg.sensors, cfg.robot.radius),
             scratch: QueryScratch::new(),
+            near: NearWalls::default(),
+            lag: LagTable::default(),
             state: RobotState::default(),
             faults: FaultState::default(),
             detector: FaultDetector::new(cfg.detection.detector, cfg.sensors.max_range),
@@ -145,7 +152,7 @@ impl Env {
             last: zero_step,
             recorder: None,
             tally: StepTally::default(),
-            cfg,
+            cfg: Arc::new(cfg),
         };
         env.set_record_map(false);
         Ok(env)
@@ -167,6 +174,7 @@ impl Env {
         self.world = world;
         self.world_seed = None;
         self.pinned = true;
+        self.near.clear();
         self.coverage.reset(self.world.bounds());
         if let Some(m) = &mut self.map {
             m.reset(self.world.bounds());
@@ -287,6 +295,7 @@ impl Env {
             if self.world_seed != Some(maze_seed) {
                 self.world = Arc::new(self.cfg.world.build(&self.cfg.maze, maze_seed)?);
                 self.world_seed = Some(maze_seed);
+                self.near.clear();
             }
         }
         let clearance = self.cfg.robot.radius + self.cfg.episode.start_margin;
@@ -451,6 +460,22 @@ impl Env {
         let plan = MovePlan::new(robot, cmd, gains, seconds, &mut self.streams.motion);
         let world = &*self.world;
         let scratch = &mut self.scratch;
+        // Every wheel speed of the move lies between its start and its target, so the
+        // centre stays within `speed · duration` of where it starts.
+        let speed = plan
+            .target
+            .iter()
+            .chain(&self.state.wheel_speeds)
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let reach = speed * seconds * (1.0 + 1e-9) + robot.radius + 2.0 * CONTACT_SLOP + 1e-6;
+        let at = self.state.pose.position();
+        self.near
+            .cover(world, &Aabb::new(at, at).inflated(reach), scratch);
+        let near = &self.near;
+        // Each piece starts within the length of the pieces before it from `at`: while
+        // the walls are farther than that, a piece cannot touch them and is not tested.
+        let clearance = near.clearance(world, at, reach);
+        let mut travelled = 0.0;
         let coverage = &mut self.coverage;
         let map = &mut self.map;
         let mut recorder = self.recorder.as_deref_mut();
@@ -459,14 +484,21 @@ impl Env {
         let mut distance = 0.0;
         let mut wheel_dist = [0.0f64; 2];
         let mut moved_time = 0.0;
-        let end_speeds = lag_pieces(
+        let end_speeds = lag_pieces_with(
             &robot.motor,
             robot.axle_track,
             self.state.wheel_speeds,
             &plan,
+            &mut self.lag,
             |piece| {
                 let (path, end) = arc_motion(&pose, piece.speeds, robot.axle_track, piece.duration);
-                let (path, end, dt) = match first_contact(world, &path, robot.radius, scratch) {
+                travelled += path.length();
+                let contact = if clear_along(clearance, travelled, robot.radius) {
+                    None
+                } else {
+                    first_contact_near(world, &path, robot.radius, Some(near), scratch)
+                };
+                let (path, end, dt) = match contact {
                     Some(t) => {
                         collided = true;
                         let dt = piece.duration * t;
