@@ -71,6 +71,57 @@ pub struct MlpScratch {
     b: Vec<f64>,
 }
 
+/// Rows of a layer whose sums run together (see [`dense_layer`]).
+const ROWS_TOGETHER: usize = 4;
+
+/// One dense layer, `out[o] = act(Σ_i weights[o·n + i] · x[i] + biases[o])` with
+/// `act = tanh` when `activate` (else the identity), `n = x.len()`.
+///
+/// Every row's sum adds its products in the order of `x`, from the starting value of
+/// `f64`'s `Sum`, exactly as `row.iter().zip(x).map(|(w, x)| w * x).sum()` does, so the
+/// outputs are bit for bit those of that expression. Four rows are summed side by side:
+/// each sum is a chain of dependent additions, and four independent chains keep the
+/// floating-point adder busy where one would wait on each addition's latency.
+#[inline]
+fn dense_layer(weights: &[f64], biases: &[f64], x: &[f64], out: &mut [f64], activate: bool) {
+    let n_in = x.len();
+    debug_assert_eq!(weights.len(), n_in * out.len());
+    debug_assert_eq!(biases.len(), out.len());
+    let start: f64 = std::iter::empty::<f64>().sum();
+    let finish = |s: f64, bias: f64| {
+        let v = s + bias;
+        if activate {
+            v.tanh()
+        } else {
+            v
+        }
+    };
+    let blocks = weights.chunks_exact(n_in * ROWS_TOGETHER);
+    let rest = blocks.remainder();
+    let mut o = 0;
+    for block in blocks {
+        let (r0, block) = block.split_at(n_in);
+        let (r1, block) = block.split_at(n_in);
+        let (r2, r3) = block.split_at(n_in);
+        let mut s = [start; ROWS_TOGETHER];
+        for ((((w0, w1), w2), w3), xi) in r0.iter().zip(r1).zip(r2).zip(r3).zip(x) {
+            s[0] += w0 * xi;
+            s[1] += w1 * xi;
+            s[2] += w2 * xi;
+            s[3] += w3 * xi;
+        }
+        for (k, sum) in s.into_iter().enumerate() {
+            out[o + k] = finish(sum, biases[o + k]);
+        }
+        o += ROWS_TOGETHER;
+    }
+    for row in rest.chunks_exact(n_in) {
+        let sum = row.iter().zip(x).fold(start, |acc, (w, xi)| acc + w * xi);
+        out[o] = finish(sum, biases[o]);
+        o += 1;
+    }
+}
+
 /// Runs the network `shape` with parameters `params` on `input`; returns the output layer
 /// (a slice of the scratch space).
 pub fn forward<'s>(
@@ -92,11 +143,13 @@ pub fn forward<'s>(
         let weights = &params[offset..offset + n_in * n_out];
         let biases = &params[offset + n_in * n_out..offset + n_in * n_out + n_out];
         offset += n_in * n_out + n_out;
-        let x = &scratch.a[..n_in];
-        for (o, (row, bias)) in weights.chunks_exact(n_in).zip(biases).enumerate() {
-            let s: f64 = row.iter().zip(x).map(|(w, x)| w * x).sum::<f64>() + bias;
-            scratch.b[o] = if l == last { s } else { s.tanh() };
-        }
+        dense_layer(
+            weights,
+            biases,
+            &scratch.a[..n_in],
+            &mut scratch.b[..n_out],
+            l != last,
+        );
         std::mem::swap(&mut scratch.a, &mut scratch.b);
     }
     &scratch.a[..shape.outputs()]
@@ -105,6 +158,38 @@ pub fn forward<'s>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// A value of a weight, an input or a bias, signed zeros included.
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -3.0..3.0f64,
+            1 => Just(0.0),
+            1 => Just(-0.0),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn dense_layer_is_bit_for_bit_the_sequential_sum(
+            (n_in, n_out, weights, biases, x) in (1usize..40, 1usize..40).prop_flat_map(|(n_in, n_out)| (
+                Just(n_in),
+                Just(n_out),
+                prop::collection::vec(value(), n_in * n_out),
+                prop::collection::vec(value(), n_out),
+                prop::collection::vec(value(), n_in),
+            )),
+            activate in any::<bool>(),
+        ) {
+            let mut out = vec![f64::NAN; n_out];
+            dense_layer(&weights, &biases, &x, &mut out, activate);
+            for (o, (row, bias)) in weights.chunks_exact(n_in).zip(&biases).enumerate() {
+                let s: f64 = row.iter().zip(&x).map(|(w, x)| w * x).sum::<f64>() + bias;
+                let want = if activate { s.tanh() } else { s };
+                prop_assert_eq!(out[o].to_bits(), want.to_bits(), "row {}", o);
+            }
+        }
+    }
 
     #[test]
     fn the_simple_policy_network_has_1122_parameters() {
