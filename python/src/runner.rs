@@ -242,9 +242,17 @@ impl Runner {
         Ok(())
     }
 
-    /// The three perception moves; a collision is kept for the next step (and makes this
-    /// return false).
+    /// The three perception moves, after the robot's self-test when it is due (as the
+    /// fault-tolerant policy starts its step); a collision is kept for the next step (and
+    /// makes this return false).
     fn perceive(&mut self, commands: [[i32; 2]; READINGS]) -> bool {
+        if self.env.self_test_due() {
+            let step = self.env.self_test().last();
+            if step.done() {
+                self.pending = Some(step);
+                return false;
+            }
+        }
         for (k, c) in commands.into_iter().enumerate() {
             let step = self
                 .env

@@ -176,7 +176,8 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
     b.assert_no_errors("opening replay.html");
 
     // The fault-tolerant policy, no faults, episode 0: 4 moves per policy step (3
-    // perception moves and the movement); the pose after step s is readings_at[s].
+    // perception moves and the movement), and after every third step the self-test's two
+    // turns; the pose after step s is readings_at[s].
     pick(&mut b, "rp-policy", "fault-tolerant");
     pick(&mut b, "rp-fault", "none");
     let ft = &group(&ts, "fault-tolerant", "none")["trajectories"][0];
@@ -185,7 +186,12 @@ fn the_replay_page_draws_the_recorded_episodes_in_chromium() {
     let first = seek(&mut b, 0);
     let moves = first["max"].as_u64().unwrap() as usize;
     for s in [0, 1, 2, 7, last_step] {
-        let k = if s == last_step { moves } else { 4 * s };
+        let self_tests = s.saturating_sub(1) / 3;
+        let k = if s == last_step {
+            moves
+        } else {
+            4 * s + 2 * self_tests
+        };
         let drawn = seek(&mut b, k);
         assert_eq!(drawn["move"], json!(k));
         assert_drawn_at(

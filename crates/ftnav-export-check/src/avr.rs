@@ -251,25 +251,29 @@ pub fn test_firmware(calls: &[FirmwareCall]) -> String {
 }
 
 /// The detector firmware: recorded detector inputs in flash; for each it prints
-/// `D <index> <ξ̂ bits: right 1, front 2, left 4> <cycles>` (the update alone), then `E`.
+/// `D <index> <ξ̂ bits: right 1, front 2, left 4> <cycles>` (the update, and a self-test's
+/// cross-check after it), then `E`.
 pub fn detector_firmware(calls: &[crate::record::DetectorCall]) -> String {
     let mut s = String::from(FIRMWARE_INCLUDES);
     s.push_str(
         "typedef struct {\n    uint32_t mm[3];\n    uint32_t held_ms;\n    int16_t left;\n\
-         \x20   int16_t right;\n    uint8_t reset;\n} record;\n\n\
+         \x20   int16_t right;\n    int16_t heading;\n    uint8_t reset;\n    uint8_t cross;\n\
+         } record;\n\n\
          static const record RECORDS[] PROGMEM = {\n",
     );
     for c in calls {
         let _ = writeln!(
             s,
-            "    {{{{{}UL, {}UL, {}UL}}, {}UL, {}, {}, {}}},",
+            "    {{{{{}UL, {}UL, {}UL}}, {}UL, {}, {}, {}, {}, {}}},",
             c.readings_mm[0],
             c.readings_mm[1],
             c.readings_mm[2],
             c.held_ms,
             c.command[0],
             c.command[1],
-            u8::from(c.reset)
+            c.heading_mrad,
+            u8::from(c.reset),
+            u8::from(c.cross_check)
         );
     }
     s.push_str(FIRMWARE_RUNTIME);
@@ -282,6 +286,7 @@ const DETECTOR_FIRMWARE_TAIL: &str = r#"
 int main(void)
 {
     static ftnav_detector detector;
+    static ftnav_snapshot snaps[3];
     uint16_t i;
     uint32_t overhead, t0;
     UCSR0A = _BV(U2X0);
@@ -300,8 +305,13 @@ int main(void)
         uint32_t start, spent;
         memcpy_P(&r, &RECORDS[i], sizeof r);
         if (r.reset) ftnav_detector_reset(&detector);
+        snaps[0] = snaps[1];
+        snaps[1] = snaps[2];
+        memcpy(snaps[2].readings_mm, r.mm, sizeof r.mm);
+        snaps[2].heading_mrad = r.heading;
         start = cycles();
         ftnav_detector_update(&detector, r.mm, r.left, r.right, r.held_ms, trusted);
+        if (r.cross) ftnav_detector_cross_check(&detector, &snaps[0], &snaps[1], &snaps[2], trusted);
         spent = cycles() - start - overhead;
         put('D');
         put_num(i);

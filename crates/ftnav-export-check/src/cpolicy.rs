@@ -58,8 +58,17 @@ impl Policy for CPolicy {
 
     /// Calls the C until it returns a movement: perception moves go through
     /// [`Env::perceive`], the movement through [`Env::step_for`], each held for `hold_ms`.
+    /// A policy that makes perception moves starts with the self-test when it is due, as
+    /// the Arduino sketch does after the movement before.
     fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
         let mut obs = *observation;
+        if self.state.library().calls_per_step > 1 && env.self_test_due() {
+            let s = env.self_test().last();
+            if s.done() {
+                return s;
+            }
+            obs = s.observation;
+        }
         loop {
             let c = self.state.step(&c_observation(&obs, self.max_range));
             let cmd = WheelCommand::new(c.left.into(), c.right.into());

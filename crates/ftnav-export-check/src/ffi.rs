@@ -60,6 +60,8 @@ pub struct CLibrary {
     reset: ResetFn,
     step: StepFn,
     state_words: usize,
+    /// `FTNAV_CALLS_PER_STEP`: more than one for a policy that makes perception moves.
+    pub calls_per_step: usize,
 }
 
 // SAFETY: the library's functions touch only the state buffer passed to them (the
@@ -107,19 +109,21 @@ impl CLibrary {
         let sym = open_library(path)?;
         // SAFETY: the symbols are the generated functions, whose C signatures are the
         // function-pointer types above.
-        let (reset, step, size) = unsafe {
+        let (reset, step, size, calls) = unsafe {
             (
                 std::mem::transmute::<*mut c_void, ResetFn>(sym("ftnav_reset")?),
                 std::mem::transmute::<*mut c_void, StepFn>(sym("ftnav_step")?),
                 std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_state_size")?),
+                std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_calls_per_step")?),
             )
         };
-        // SAFETY: `ftnav_state_size` takes nothing and returns sizeof(ftnav_state).
-        let bytes = unsafe { size() };
+        // SAFETY: the size functions take nothing and return a constant.
+        let (bytes, calls_per_step) = unsafe { (size(), calls()) };
         Ok(Arc::new(CLibrary {
             reset,
             step,
             state_words: bytes.div_ceil(8),
+            calls_per_step,
         }))
     }
 }
@@ -132,6 +136,11 @@ pub struct CPolicyState {
 }
 
 impl CPolicyState {
+    /// The library.
+    pub fn library(&self) -> &CLibrary {
+        &self.lib
+    }
+
     /// A fresh, reset state.
     pub fn new(lib: Arc<CLibrary>) -> Self {
         let mut s = CPolicyState {
@@ -182,13 +191,40 @@ impl CFloatFn {
 
 type DetectorResetFn = unsafe extern "C" fn(*mut c_void);
 type DetectorUpdateFn = unsafe extern "C" fn(*mut c_void, *const u32, i16, i16, u32, *mut u8);
+type DetectorCrossCheckFn = unsafe extern "C" fn(
+    *mut c_void,
+    *const CSnapshot,
+    *const CSnapshot,
+    *const CSnapshot,
+    *mut u8,
+);
 
-/// The generated online fault detector (`ftnav_detector_reset`, `ftnav_detector_update`)
-/// with its own caller-owned state.
+/// `ftnav_snapshot`: readings (mm) and compass (mrad) at one moment of a self-test.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct CSnapshot {
+    /// Right, front, left, millimetres.
+    pub readings_mm: [u32; N_SENSORS],
+    /// Milliradians.
+    pub heading_mrad: i16,
+}
+
+impl From<ftnav_sim::detect::Snapshot> for CSnapshot {
+    fn from(s: ftnav_sim::detect::Snapshot) -> Self {
+        CSnapshot {
+            readings_mm: s.readings_mm,
+            heading_mrad: s.heading_mrad as i16,
+        }
+    }
+}
+
+/// The generated online fault detector (`ftnav_detector_reset`, `ftnav_detector_update`,
+/// `ftnav_detector_cross_check`) with its own caller-owned state.
 #[derive(Debug)]
 pub struct CDetector {
     reset: DetectorResetFn,
     update: DetectorUpdateFn,
+    cross_check: DetectorCrossCheckFn,
     state: Vec<u64>,
 }
 
@@ -202,10 +238,13 @@ impl CDetector {
         let sym = open_library(path)?;
         // SAFETY: the symbols are the generated functions, whose C signatures are the
         // function-pointer types above (and the shim's size function).
-        let (reset, update, size) = unsafe {
+        let (reset, update, cross_check, size) = unsafe {
             (
                 std::mem::transmute::<*mut c_void, DetectorResetFn>(sym("ftnav_detector_reset")?),
                 std::mem::transmute::<*mut c_void, DetectorUpdateFn>(sym("ftnav_detector_update")?),
+                std::mem::transmute::<*mut c_void, DetectorCrossCheckFn>(sym(
+                    "ftnav_detector_cross_check",
+                )?),
                 std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_detector_size")?),
             )
         };
@@ -214,6 +253,7 @@ impl CDetector {
         let mut d = CDetector {
             reset,
             update,
+            cross_check,
             state: vec![0; bytes.div_ceil(8).max(1)],
         };
         d.reset_state();
@@ -243,6 +283,27 @@ impl CDetector {
                 left,
                 right,
                 held_ms,
+                trusted.as_mut_ptr(),
+            )
+        };
+        trusted
+    }
+
+    /// `ftnav_detector_cross_check`: ξ̂ after a self-test's three snapshots.
+    pub fn cross_check(
+        &mut self,
+        before: CSnapshot,
+        turned: CSnapshot,
+        after: CSnapshot,
+    ) -> [u8; N_SENSORS] {
+        let mut trusted = [0u8; N_SENSORS];
+        // SAFETY: as in `reset_state`; the snapshots are `ftnav_snapshot`s (repr(C)).
+        unsafe {
+            (self.cross_check)(
+                self.state.as_mut_ptr().cast(),
+                &before,
+                &turned,
+                &after,
                 trusted.as_mut_ptr(),
             )
         };

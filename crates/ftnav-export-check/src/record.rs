@@ -151,7 +151,14 @@ fn record_fault_tolerant(
             rust
         };
     loop {
-        // The policy's own run_step, one move at a time.
+        // The policy's own run_step, one move at a time: the self-test first when due.
+        if env.self_test_due() {
+            let s = env.self_test().last();
+            if s.done() {
+                return calls;
+            }
+            obs = s.observation;
+        }
         let commands = policy.perception_commands();
         let mut readings = [Observation::default(); READINGS];
         let mut ended: Option<Step> = None;
@@ -195,13 +202,29 @@ pub struct DetectorCall {
     pub command: [i32; 2],
     /// How long it was held, milliseconds.
     pub held_ms: u32,
+    /// The compass heading, milliradians.
+    pub heading_mrad: i32,
+    /// A self-test's turn back: after the update, compare this reading with the two
+    /// before it (`FaultDetector::cross_check`).
+    pub cross_check: bool,
     /// The simulator's ξ̂ after this reading (`true` = trusted).
     pub trusted: [bool; N_SENSORS],
 }
 
+impl DetectorCall {
+    /// The reading as a self-test snapshot.
+    pub fn snapshot(&self) -> ftnav_sim::detect::Snapshot {
+        ftnav_sim::detect::Snapshot {
+            readings_mm: self.readings_mm,
+            heading_mrad: self.heading_mrad,
+        }
+    }
+}
+
 /// The scenarios of the recorded detector inputs: every way the detector's flags rise and
-/// fall (dead, recovering, stuck, frozen from a later step, heavy dropout, bursts, none).
-pub const DETECTOR_SCENARIOS: [&str; 7] = [
+/// fall (dead, recovering, stuck, frozen from a later step, heavy dropout, bursts, a front
+/// and a side reading long for the self-test, none).
+pub const DETECTOR_SCENARIOS: [&str; 9] = [
     "none",
     "front",
     "dead:front@10..20",
@@ -209,11 +232,14 @@ pub const DETECTOR_SCENARIOS: [&str; 7] = [
     "freeze:right@5",
     "dropout:front=0.5",
     "intermittent:left=0.5+noise:front=0.2",
+    "bias:front=0.3@0..30",
+    "drift:left=0.03",
 ];
 
 /// Records the detector's inputs and outputs over `episodes` episodes per scenario of
 /// [`DETECTOR_SCENARIOS`] in the test maze, driven by a rule that turns away from a near
-/// wall ahead, with moves of 1 s and 4 s, turns on the spot and pauses (no motion).
+/// wall ahead, with moves of 1 s and 4 s, turns on the spot and pauses (no motion), and
+/// the self-test whenever it is due.
 pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
     let sim = SimConfig::default();
     let world = Arc::new(
@@ -236,18 +262,34 @@ pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
             let first = env
                 .reset_with(&opts)
                 .expect("the test maze has room to start");
-            let mut push = |reading: &ftnav_sim::env::Info, command: [i32; 2], ms: u32, reset| {
+            let mut push = |step: &Step, command: [i32; 2], seconds: f64, reset, cross| {
                 calls.push(DetectorCall {
                     reset,
-                    readings_mm: reading.readings.map(ftnav_sim::detect::to_mm),
+                    readings_mm: step.info.readings.map(ftnav_sim::detect::to_mm),
                     command,
-                    held_ms: ms,
-                    trusted: reading.detected,
+                    held_ms: (seconds * 1000.0).round() as u32,
+                    heading_mrad: ftnav_sim::detect::to_mrad(step.observation.compass),
+                    cross_check: cross,
+                    trusted: step.info.detected,
                 });
             };
-            push(&env.last_step().info, [0, 0], 0, true);
+            push(env.last_step(), [0, 0], 0.0, true, false);
             let mut obs = first;
             for k in 0..60u32 {
+                if env.self_test_due() {
+                    let test = env.config().detection.self_test;
+                    let robot = &env.config().robot;
+                    let v = test.turn_speed(robot);
+                    let times = [test.turn_seconds(robot, 1), test.turn_seconds(robot, 2)];
+                    let s = env.self_test();
+                    push(&s.turned, [-v, v], times[0], false, false);
+                    let Some(back) = s.back else { break };
+                    push(&back, [v, -v], times[1], false, true);
+                    if back.done() {
+                        break;
+                    }
+                    obs = back.observation;
+                }
                 let cmd = if k % 7 == 6 {
                     WheelCommand::new(0, 0)
                 } else if obs.ranges[1] < 0.12 {
@@ -257,12 +299,7 @@ pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
                 };
                 let seconds = if k % 2 == 0 { 1.0 } else { 4.0 };
                 let s: Step = env.step_for(cmd, seconds);
-                push(
-                    &s.info,
-                    [cmd.left, cmd.right],
-                    (seconds * 1000.0) as u32,
-                    false,
-                );
+                push(&s, [cmd.left, cmd.right], seconds, false, false);
                 if s.done() {
                     break;
                 }

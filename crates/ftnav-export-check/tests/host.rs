@@ -198,11 +198,18 @@ fn rust_detector(calls: &[DetectorCall]) -> Vec<[bool; 3]> {
     let mut d = FaultDetector::new(DetectorParams::default(), max);
     calls
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(k, c)| {
             if c.reset {
                 d.reset();
             }
-            d.update(c.readings_mm, c.command, c.held_ms)
+            let xi = d.update(c.readings_mm, c.command, c.held_ms);
+            if c.cross_check {
+                let (before, turned) = (calls[k - 2].snapshot(), calls[k - 1].snapshot());
+                d.cross_check(before, turned, c.snapshot())
+            } else {
+                xi
+            }
         })
         .collect()
 }
@@ -225,6 +232,19 @@ fn the_c_detector_gives_the_simulators_xi_hat_on_recorded_readings() {
         released,
         "the recovering front sensor is never trusted again"
     );
+    // The self-test flags a sensor reading long, which no other rule does, and releases it.
+    let mut cross_flags = [false; 2];
+    for (k, c) in calls.iter().enumerate().filter(|(_, c)| c.cross_check) {
+        let before = rust[k - 1];
+        cross_flags[0] |= before.iter().zip(&rust[k]).any(|(b, a)| *b && !a);
+        cross_flags[1] |= before.iter().zip(&rust[k]).any(|(b, a)| !b && *a);
+        assert!(c.heading_mrad.abs() <= 3142);
+    }
+    assert_eq!(
+        cross_flags,
+        [true, true],
+        "self-test flags raised, released"
+    );
     for path in shipped_policies() {
         let file = PolicyFile::load(&path).unwrap();
         let files = export(&file, &path.display().to_string(), Target::C).unwrap();
@@ -237,12 +257,19 @@ fn the_c_detector_gives_the_simulators_xi_hat_on_recorded_readings() {
             if call.reset {
                 c.reset_state();
             }
-            let got = c.update(
+            let mut got = c.update(
                 call.readings_mm,
                 call.command[0] as i16,
                 call.command[1] as i16,
                 call.held_ms,
             );
+            if call.cross_check {
+                got = c.cross_check(
+                    calls[k - 2].snapshot().into(),
+                    calls[k - 1].snapshot().into(),
+                    call.snapshot().into(),
+                );
+            }
             assert_eq!(got, want.map(u8::from), "{}: reading {k}", path.display());
         }
         report(&format!(

@@ -9,9 +9,11 @@
 //
 // Loop: read the three ranges and the compass, call ftnav_step(), drive the wheels with
 // its command for cmd.hold_ms, repeat. The fault-tolerant policy makes three 1 s
-// perception moves and one 4 s movement per 7 s policy step; the simple policy one 4 s
-// movement per step. The wheels keep the previous command while the sensors are read
-// (about 0.1 s).
+// perception moves and one 4 s movement per 7 s policy step, and after every
+// FTNAV_SELF_TEST_PERIOD steps the self-test (a quarter turn on the spot to the left and
+// back, about 4.4 s, read after each turn, which lets the fault detector compare the
+// sensors with each other); the simple policy one 4 s movement per step. The wheels keep
+// the previous command while the sensors are read (about 0.1 s).
 
 #include <Wire.h>
 #include <math.h>
@@ -63,8 +65,12 @@ const uint8_t PWM_OFFSET = 30;
 // (4 m there and back at 343 m/s: 23.3 ms) reads FTNAV_MAX_RANGE_M, as a dead sensor does
 // in ftnav. Which sensors to trust (xi) comes from ftnav's online fault detector, compiled
 // into ftnav_policy.c (ftnav_detector_update): it flags a sensor that stops hearing echoes
-// (three readings in a row without one) and one whose reading does not change while the
-// robot moves (stuck or frozen), exactly as the simulator does; an untrusted sensor's
+// (three readings in a row without one), one whose reading does not change while the
+// robot moves (stuck or frozen) and, in the fault-tolerant policy's self-test, one that
+// reads longer than the sensor that looked the same way (a bias or a drift), exactly as
+// the simulator does; the self-test's quarter turn is timed by the calibration
+// (FTNAV_SELF_TEST_TURN_MS) and checked with the compass, so calibrate PWM_PER_UNIT and
+// COMPASS_SIGN first. An untrusted sensor's
 // range reaches the policy as FTNAV_MAX_RANGE_M. Its thresholds are FTNAV_DET_* in
 // ftnav_policy.h. In a room with walls farther than 4 m, healthy sensors miss echoes too.
 const unsigned long ECHO_TIMEOUT_US = 23300UL;
@@ -83,8 +89,10 @@ static ftnav_state policy;
 static ftnav_observation observation;
 static ftnav_command command;
 static ftnav_detector detector;
+static ftnav_snapshot last_snapshot; // the latest reading, as the detector took it
 static unsigned long held_ms;
 static unsigned long started_ms;
+static unsigned long policy_steps;
 
 static float read_range_m(uint8_t pin)
 {
@@ -130,7 +138,8 @@ static float compass_heading_rad()
 // Reads the three sensors and the compass into `observation`; the encoder speeds are the
 // last command (the mBot's motors have no encoders; ftnav's encoders report the mean
 // speed of the last move, which lags the command by the motor's ~0.15 s time constant).
-static void measure()
+// After a self-test's turn back, `before` and `turned` are its first two snapshots.
+static void measure(const ftnav_snapshot *before, const ftnav_snapshot *turned)
 {
     const uint8_t pins[3] = {RIGHT_SENSOR_PIN, FRONT_SENSOR_PIN, LEFT_SENSOR_PIN};
     float ranges[3];
@@ -145,13 +154,23 @@ static void measure()
         readings_mm[i] = ftnav_to_mm(r);
         delay(SENSOR_GAP_MS);
     }
+    float heading = compass_heading_rad();
     ftnav_detector_update(&detector, readings_mm, command.left, command.right,
                           (uint32_t)held_ms, trusted);
+    ftnav_snapshot now;
+    for (uint8_t i = 0; i < 3; ++i) {
+        now.readings_mm[i] = readings_mm[i];
+    }
+    now.heading_mrad = ftnav_to_mrad(heading);
+    if (before != 0 && turned != 0) {
+        ftnav_detector_cross_check(&detector, before, turned, &now, trusted);
+    }
+    last_snapshot = now;
     for (uint8_t i = 0; i < 3; ++i) {
         observation.working[i] = trusted[i];
         observation.ranges_m[i] = trusted[i] ? ranges[i] : FTNAV_MAX_RANGE_M;
     }
-    observation.compass = compass_heading_rad();
+    observation.compass = heading;
     observation.encoders[0] = (float)command.left;
     observation.encoders[1] = (float)command.right;
 }
@@ -192,8 +211,32 @@ void setup()
     command.left = 0;
     command.right = 0;
     held_ms = 0;
-    measure();
+    policy_steps = 0;
+    measure(0, 0);
     started_ms = millis();
+}
+
+// Drives (left, right) for ms milliseconds; held_ms is how long it really was.
+static void hold(int16_t left, int16_t right, unsigned long ms)
+{
+    command.left = left;
+    command.right = right;
+    drive(left, right);
+    unsigned long since = millis();
+    while (millis() - since < ms) {
+    }
+    held_ms = millis() - since;
+}
+
+// The self-test: a quarter turn on the spot to the left and back, a reading after each.
+static void self_test()
+{
+    ftnav_snapshot before = last_snapshot;
+    hold(-FTNAV_SELF_TEST_SPEED, FTNAV_SELF_TEST_SPEED, FTNAV_SELF_TEST_TURN_MS);
+    measure(0, 0);
+    ftnav_snapshot turned = last_snapshot;
+    hold(FTNAV_SELF_TEST_SPEED, -FTNAV_SELF_TEST_SPEED, FTNAV_SELF_TEST_BACK_MS);
+    measure(&before, &turned);
 }
 
 static bool time_is_up()
@@ -209,10 +252,15 @@ void loop()
         return;
     }
     ftnav_step(&policy, &observation, &command);
-    drive(command.left, command.right);
-    unsigned long since = millis();
-    while (millis() - since < command.hold_ms) {
+    bool movement = command.kind == FTNAV_MOVE;
+    hold(command.left, command.right, command.hold_ms);
+    measure(0, 0);
+    if (movement) {
+        ++policy_steps;
     }
-    held_ms = millis() - since;
-    measure();
+    // Only the fault-tolerant policy (several calls per step) makes the self-test.
+    if (FTNAV_CALLS_PER_STEP > 1 && FTNAV_SELF_TEST_PERIOD > 0 && movement
+        && policy_steps % FTNAV_SELF_TEST_PERIOD == 0) {
+        self_test();
+    }
 }

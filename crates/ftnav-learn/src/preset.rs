@@ -46,12 +46,12 @@ const FAULT_TOLERANT_EXTRA_FAULTS: [(&str, f64); 7] = [
     ("dropout:front=0.4@random", 1.0),
     ("noise:front=0.15", 1.0),
     ("bias:front=-0.2", 0.5),
-    ("motor:left=0.6", 1.0),
-    ("motor:right=0.6", 1.0),
+    ("motor:left=0.55", 1.5),
+    ("motor:right=0.55", 1.5),
 ];
 
-/// The `ftnav` fault-tolerant policy's training faults: the seven masks (the two with only
-/// one side sensor weighted 3: their episodes earn less, so tuning on the mean return would
+/// The `ftnav` fault-tolerant policy's training faults: the seven masks (the three with two
+/// sensors dead weighted 3: their episodes earn less, so tuning on the mean return would
 /// trade them away) and [`FAULT_TOLERANT_EXTRA_FAULTS`].
 fn fault_tolerant_training_faults() -> Vec<WeightedScenario> {
     let masks = FaultScenario::paper_masks().into_iter().map(|scenario| {
@@ -215,15 +215,16 @@ impl Preset {
                  a collision costs only the rewards it forfeits and driving fast is paid only \
                  through earlier coverage, so training from the origin settles on a slow \
                  style). Fault-tolerant policy: SPEC's reward, with the online fault \
-                 detector in the loop (ξ detected, as it runs), but the search starts from a \
+                 detector and the robot's self-test in the loop (ξ detected, as it runs), \
+                 but the search starts from a \
                  hand-written demonstrator (with the front trusted it cruises ahead and \
                  turns at walls; without it, it turns so that a side sensor looks where it \
                  is about to drive) cloned into the network by supervised learning, and \
                  CMA-ES tunes it for 150 generations with the fine-tuning step size and 32 \
-                 episodes per candidate on the seven masks (the two with only one side \
-                 sensor weighted 3) and on real sensor faults of the front sensor from a \
-                 random step (dead, stuck at 1 m, dropout 0.4, noise 0.15, bias −0.2) and a \
-                 weak motor, every scenario in its share of each generation — because \
+                 episodes per candidate on the seven masks (the three with two sensors dead \
+                 weighted 3) and on real sensor faults of the front sensor from a random \
+                 step (dead, stuck at 1 m, dropout 0.4, noise 0.15, bias −0.2) and a weak \
+                 motor (0.55, weighted 1.5), every scenario in its share of each generation — because \
                  trained from the origin it settles on circling in place, which is safe in \
                  every mask, and never finds how to look before it drives with the front \
                  sensor dead."

@@ -1,11 +1,11 @@
 //! Online fault detection: which sensors to trust (ξ̂), from what the robot itself has.
 //!
 //! The detector sees, at every reading, the three readings in whole millimetres, the wheel
-//! command held since the previous reading and how long it was held. It never sees the
-//! simulator's truth. It is integer arithmetic only, so the firmware's C copy
-//! (`ftnav-export`) computes the same ξ̂ bit for bit on the same inputs.
+//! command held since the previous reading and how long it was held, and in a self-test the
+//! compass. It never sees the simulator's truth. It is integer arithmetic only, so the
+//! firmware's C copy (`ftnav-export`) computes the same ξ̂ bit for bit on the same inputs.
 //!
-//! Two rules per sensor, each with its own flag; a sensor is trusted when neither is up:
+//! Three rules per sensor, each with its own flag; a sensor is trusted when none is up:
 //!
 //! - **No echo.** A sensor that hears nothing reads the maximum range. Each such reading
 //!   adds [`DetectorParams::no_echo_gain`] to an evidence score, each echo takes
@@ -27,12 +27,25 @@
 //!   the maximum are left to the first rule. Stuck and frozen sensors are flagged after
 //!   `repeat_streak + 1` readings.
 //!
-//! Noise, bias, drift and scale leave a reading that moves with the world; they are not
-//! flagged (the policies see them as they are). The compass is not used: the two rules need
-//! only the readings and the commands, and a compass that fails would otherwise take good
-//! sensors down with it.
+//! - **Reads long in the self-test.** No reading of one sensor shows a constant or slowly
+//!   growing offset (a bias, a drift): it moves with the world like a healthy reading. The
+//!   fault-tolerant policy's robot therefore makes a self-test every few policy steps
+//!   ([`SelfTestConfig`]): a quarter turn on the spot to the left and back. The three
+//!   sensors sit on the rim 90° apart, so after the turn each sensor stands where its
+//!   neighbour stood, looking where it looked; [`FaultDetector::cross_check`] compares the
+//!   readings looking the same way. A sensor that reads at least
+//!   [`DetectorParams::cross_margin_mm`] longer than its partner in
+//!   [`DetectorParams::cross_flag_pairs`] comparisons in a row is distrusted (a long
+//!   reading is the dangerous one: it drives the robot into a wall), until a self-test
+//!   finds it in line again. The compass only checks the turn: a turn it measures more
+//!   than [`DetectorParams::turn_tolerance_mrad`] off a quarter is not compared, so a
+//!   failing compass makes the self-test compare nothing rather than distrust good sensors.
+//!
+//! Noise and scale (and a bias or drift that makes a sensor read short) leave a reading
+//! that moves with the world; they are not flagged (the policies see them as they are).
 
 use crate::faults::N_SENSORS;
+use crate::robot::RobotConfig;
 use serde::{Deserialize, Serialize};
 
 /// The detector's parameters (all integers; see the module documentation).
@@ -54,6 +67,15 @@ pub struct DetectorParams {
     /// Least motion between two readings for a repeat to count: (|left| + |right|)
     /// command units × milliseconds held.
     pub min_motion: u32,
+    /// Self-test: how much longer, millimetres, a sensor must read than every other sensor
+    /// that looked the same way from the same place for it to be distrusted.
+    pub cross_margin_mm: u16,
+    /// Self-test: the largest difference, milliradians, between a compass-measured turn
+    /// and a quarter turn for the readings before and after it to be compared.
+    pub turn_tolerance_mrad: u16,
+    /// Self-test: comparisons in a row in which a sensor read long at which it is
+    /// distrusted (the front has four per self-test, each side two).
+    pub cross_flag_pairs: u16,
 }
 
 impl Default for DetectorParams {
@@ -66,13 +88,16 @@ impl Default for DetectorParams {
             repeat_tolerance_mm: 0,
             repeat_streak: 2,
             min_motion: 20_000,
+            cross_margin_mm: 100,
+            turn_tolerance_mrad: 105,
+            cross_flag_pairs: 4,
         }
     }
 }
 
 impl DetectorParams {
-    /// Checks that the flag can rise and fall: `0 < flag_score ≤ score_cap`, a positive
-    /// gain, decay and streak.
+    /// Checks that the flags can rise and fall: `0 < flag_score ≤ score_cap`, a positive
+    /// gain, decay, streak, self-test margin and self-test run.
     pub fn validate(&self) -> Result<(), String> {
         if self.no_echo_gain == 0 || self.echo_decay == 0 {
             return Err("no_echo_gain and echo_decay must be at least 1".into());
@@ -85,6 +110,9 @@ impl DetectorParams {
         }
         if self.repeat_streak == 0 {
             return Err("repeat_streak must be at least 1".into());
+        }
+        if self.cross_margin_mm == 0 || self.cross_flag_pairs == 0 {
+            return Err("cross_margin_mm and cross_flag_pairs must be at least 1".into());
         }
         Ok(())
     }
@@ -138,6 +166,56 @@ pub struct DetectionConfig {
     pub xi: XiMode,
     /// The detector's parameters.
     pub detector: DetectorParams,
+    /// The self-test the robot makes under `detected` (a quarter turn on the spot and back).
+    pub self_test: SelfTestConfig,
+}
+
+/// The self-test: every [`SelfTestConfig::period`] policy steps, after the step's move and
+/// before its reading, the robot reads its sensors, turns a quarter turn to the left on
+/// the spot, reads them, turns back and reads them again
+/// ([`FaultDetector::cross_check`]). It makes the detector see a sensor that reads too long
+/// (a bias or a drift), which no reading of one sensor shows. It runs only when ξ is
+/// `detected`: under `oracle` the robot is told, and the paper's protocol has no such move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SelfTestConfig {
+    /// Policy steps between self-tests (0: never). Default 3 (every 21 s of the
+    /// fault-tolerant policy).
+    pub period: u32,
+    /// Wheel speed of the turns, motor units, in [1, the motor's maximum]. Default 50.
+    pub speed: i32,
+}
+
+impl SelfTestConfig {
+    /// The turns' wheel speed: [`SelfTestConfig::speed`] within the motor's range.
+    pub fn turn_speed(&self, robot: &RobotConfig) -> i32 {
+        self.speed.min(robot.max_command)
+    }
+
+    /// How long to hold a turn on the spot at [`SelfTestConfig::turn_speed`] for a quarter
+    /// turn, by the robot's calibration. The motor lag's first-order delay costs
+    /// `time_constant` seconds of full-rate turning for each full-rate step the turning
+    /// rate makes: `lag_steps` 1 from not turning, 2 from turning the other way at the same
+    /// rate.
+    pub fn turn_seconds(&self, robot: &RobotConfig, lag_steps: u32) -> f64 {
+        let wheel = f64::from(self.turn_speed(robot)) * robot.speed_per_unit;
+        let rate = 2.0 * wheel / robot.axle_track;
+        let lag = if robot.motor.lag {
+            robot.motor.time_constant
+        } else {
+            0.0
+        };
+        std::f64::consts::FRAC_PI_2 / rate + f64::from(lag_steps) * lag
+    }
+}
+
+impl Default for SelfTestConfig {
+    fn default() -> Self {
+        SelfTestConfig {
+            period: 3,
+            speed: 50,
+        }
+    }
 }
 
 impl DetectionConfig {
@@ -145,7 +223,14 @@ impl DetectionConfig {
     pub fn validate(&self) -> Result<(), crate::ConfigError> {
         self.detector
             .validate()
-            .map_err(|m| crate::ConfigError::invalid("detector", m))
+            .map_err(|m| crate::ConfigError::invalid("detector", m))?;
+        if self.self_test.speed < 1 {
+            return Err(crate::ConfigError::invalid(
+                "self_test.speed",
+                format!("must be at least 1, got {}", self.self_test.speed),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -176,6 +261,46 @@ struct SensorTrack {
     last_mm: Option<u32>,
     streak: u16,
     no_change: bool,
+    /// Self-test comparisons in a row in which the sensor read long.
+    long_pairs: u16,
+    /// Distrusted by the self-test.
+    reads_long: bool,
+}
+
+/// The readings of the three sensors (millimetres, right, front, left) and the compass
+/// heading (milliradians) at one moment of a self-test.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The readings, millimetres (right, front, left).
+    pub readings_mm: [u32; N_SENSORS],
+    /// The compass heading, milliradians, in [−3142, 3142].
+    pub heading_mrad: i32,
+}
+
+/// Milliradians of a full turn and of a quarter turn, as the detector counts them.
+const TURN_MRAD: i32 = 6283;
+const QUARTER_MRAD: i32 = 1571;
+
+/// A heading in whole milliradians (rounded; non-finite reads 0).
+#[inline]
+pub fn to_mrad(radians: f64) -> i32 {
+    let m = (radians * 1000.0).round();
+    if m.is_finite() {
+        m.clamp(-4000.0, 4000.0) as i32
+    } else {
+        0
+    }
+}
+
+/// `a − b` wrapped into (−π, π], milliradians.
+fn turn_between(a: i32, b: i32) -> i32 {
+    let mut d = (a - b) % TURN_MRAD;
+    if d > TURN_MRAD / 2 {
+        d -= TURN_MRAD;
+    } else if d <= -TURN_MRAD / 2 {
+        d += TURN_MRAD;
+    }
+    d
 }
 
 /// The online detector of one robot: call [`FaultDetector::update`] at every reading.
@@ -256,9 +381,75 @@ impl FaultDetector {
         self.trusted()
     }
 
+    /// Compares the sensors with each other after a self-test: `before` was taken, the
+    /// robot turned a quarter turn to the left on the spot (`turned`) and back (`after`).
+    /// A quarter turn puts each sensor where its neighbour was, looking where it looked
+    /// (all three sit on the rim, 90° apart): the right sensor of `turned` looks where the
+    /// front looked before and after, the front of `turned` where the left looked. A turn
+    /// the compass measures more than [`DetectorParams::turn_tolerance_mrad`] off a quarter
+    /// is not used, nor a pair with a reading at the maximum. A sensor with at least two
+    /// such comparisons is distrusted when it read at least
+    /// [`DetectorParams::cross_margin_mm`] longer in every one, and trusted again when it
+    /// did not; with fewer it keeps what the last self-test found. Returns ξ̂.
+    pub fn cross_check(
+        &mut self,
+        before: Snapshot,
+        turned: Snapshot,
+        after: Snapshot,
+    ) -> [bool; N_SENSORS] {
+        use crate::sensor::{FRONT, LEFT, RIGHT};
+        let tol = i32::from(self.params.turn_tolerance_mrad);
+        let margin = i64::from(self.params.cross_margin_mm);
+        let max = self.max_mm;
+        // A sensor distrusted by the other rules does not testify.
+        let heard = self.tracks.map(|t| !(t.no_echo || t.no_change));
+        // Pairs compared, pairs in which the sensor read at least the margin longer, and
+        // at least the margin shorter.
+        let mut count = [(0u16, 0u16, 0u16); N_SENSORS];
+        let mut compare = |s: usize, a: u32, o: usize, b: u32| {
+            if a >= max || b >= max || !heard[s] || !heard[o] {
+                return;
+            }
+            let d = i64::from(a) - i64::from(b);
+            for (k, e) in [(s, d), (o, -d)] {
+                count[k].0 += 1;
+                count[k].1 += u16::from(e >= margin);
+                count[k].2 += u16::from(-e >= margin);
+            }
+        };
+        let (t, r) = (turned.readings_mm, [before.readings_mm, after.readings_mm]);
+        let turns = [
+            turn_between(turned.heading_mrad, before.heading_mrad),
+            turn_between(turned.heading_mrad, after.heading_mrad),
+        ];
+        for (side, turn) in r.iter().zip(turns) {
+            if (turn - QUARTER_MRAD).abs() <= tol {
+                compare(FRONT, side[FRONT], RIGHT, t[RIGHT]);
+                compare(LEFT, side[LEFT], FRONT, t[FRONT]);
+            }
+        }
+        // Every pair has the front in it: a front that read short against both sides
+        // explains a side that read long against it.
+        let (nf, _, short_f) = count[FRONT];
+        let front_short = nf >= 2 && short_f == nf;
+        for (i, (track, (n, long, _))) in self.tracks.iter_mut().zip(count).enumerate() {
+            if n >= 2 {
+                let long = long == n && !(i != FRONT && front_short);
+                track.long_pairs = if long {
+                    track.long_pairs.saturating_add(n)
+                } else {
+                    0
+                };
+                track.reads_long = track.long_pairs >= self.params.cross_flag_pairs;
+            }
+        }
+        self.trusted()
+    }
+
     /// ξ̂ now (`true` = trust).
     pub fn trusted(&self) -> [bool; N_SENSORS] {
-        self.tracks.map(|t| !(t.no_echo || t.no_change))
+        self.tracks
+            .map(|t| !(t.no_echo || t.no_change || t.reads_long))
     }
 }
 
@@ -334,6 +525,114 @@ mod tests {
         assert!(k <= 12, "{k}");
     }
 
+    /// A self-test's three snapshots: the robot at heading 0 sees `world` (what lies to its
+    /// right, ahead, to its left and behind, mm) with the sensors reading `bias` mm long,
+    /// and turns by `turn` mrad (a quarter: 1571) and back.
+    fn self_test(d: &mut FaultDetector, world: [u32; 4], bias: [i64; 3], turn: i32) {
+        let read = |looks: [u32; 3]| {
+            let mut mm = [0; 3];
+            for i in 0..3 {
+                mm[i] = (i64::from(looks[i]) + bias[i]).clamp(0, i64::from(MAX)) as u32;
+            }
+            mm
+        };
+        let [right, ahead, left, behind] = world;
+        let before = Snapshot {
+            readings_mm: read([right, ahead, left]),
+            heading_mrad: 0,
+        };
+        // Turned to the left: the right sensor looks ahead, the front left, the left behind.
+        let turned = Snapshot {
+            readings_mm: read([ahead, left, behind]),
+            heading_mrad: turn,
+        };
+        for s in [before, turned] {
+            d.update(s.readings_mm, [-50, 50], 2000);
+        }
+        d.update(before.readings_mm, [50, -50], 2000);
+        d.cross_check(before, turned, before);
+    }
+
+    const ROOM: [u32; 4] = [700, 1300, 900, 1600];
+
+    #[test]
+    fn a_sensor_reading_long_is_distrusted_by_the_self_test() {
+        // The front has four comparisons: one self-test.
+        let mut d = detector();
+        self_test(&mut d, ROOM, [0, 150, 0], 1571);
+        assert_eq!(d.trusted(), [true, false, true]);
+        // Healthy again: trusted at the next self-test.
+        self_test(&mut d, ROOM, [0, 0, 0], 1571);
+        assert_eq!(d.trusted(), [true, true, true]);
+        // A side has two: two self-tests in a row.
+        let mut d = detector();
+        self_test(&mut d, ROOM, [0, 0, 150], 1571);
+        assert_eq!(d.trusted(), [true, true, true]);
+        self_test(&mut d, ROOM, [0, 0, 150], 1571);
+        assert_eq!(d.trusted(), [true, true, false]);
+        // Below the margin nothing is distrusted.
+        let mut d = detector();
+        for _ in 0..3 {
+            self_test(&mut d, ROOM, [0, 90, 0], 1571);
+        }
+        assert_eq!(d.trusted(), [true; 3]);
+    }
+
+    #[test]
+    fn a_self_test_compares_only_what_it_can() {
+        // A turn the compass measures off a quarter by more than the tolerance.
+        let mut d = detector();
+        self_test(&mut d, ROOM, [0, 300, 0], 1571 + 106);
+        assert_eq!(d.trusted(), [true; 3]);
+        let mut d = detector();
+        self_test(&mut d, ROOM, [0, 300, 0], 1571 - 105);
+        assert_eq!(d.trusted(), [true, false, true]);
+        // Headings wrap: from 3000 to -1712 is a quarter turn to the left.
+        assert_eq!(turn_between(-1712, 3000), 1571);
+        assert_eq!(turn_between(3000, -1712), -1571);
+        // A reading at the maximum is not compared (no-echo's business): with nothing
+        // ahead the front has two comparisons left, fewer than the four that flag it.
+        let mut d = detector();
+        self_test(&mut d, [700, MAX, 900, 1600], [0, 300, 0], 1571);
+        assert!(d.trusted()[1]);
+    }
+
+    #[test]
+    fn a_front_reading_short_does_not_make_the_sides_look_long() {
+        let mut d = detector();
+        for _ in 0..3 {
+            self_test(&mut d, ROOM, [0, -250, 0], 1571);
+        }
+        assert_eq!(d.trusted(), [true; 3]);
+    }
+
+    #[test]
+    fn a_sensor_distrusted_otherwise_does_not_testify() {
+        // A front stuck at 400 mm is flagged by the no-change rule. In the self-tests the
+        // right sensor, looking at a wall 1300 mm ahead, reads far longer than it (and the
+        // left, at 400 mm, does not, so the front does not read short against both), but
+        // the front's readings are compared with nothing.
+        let mut d = detector();
+        for k in 0..4 {
+            d.update([600 + k, 400, 800 + 3 * k], [20, 20], 1000);
+        }
+        assert!(!d.trusted()[1]);
+        for k in 0..3 {
+            let before = Snapshot {
+                readings_mm: [700 + k, 400, 401 + k],
+                heading_mrad: 0,
+            };
+            let turned = Snapshot {
+                readings_mm: [1300 + k, 400, 1600 + k],
+                heading_mrad: 1571,
+            };
+            d.update(turned.readings_mm, [-50, 50], 2000);
+            d.update(before.readings_mm, [50, -50], 2000);
+            d.cross_check(before, turned, before);
+        }
+        assert_eq!(d.trusted(), [true, false, true]);
+    }
+
     #[test]
     fn readings_round_to_millimetres_and_bad_ones_read_zero() {
         assert_eq!(to_mm(1.2344), 1234);
@@ -351,5 +650,14 @@ mod tests {
             ..DetectorParams::default()
         };
         assert!(bad.validate().unwrap_err().contains("flag_score"));
+        let bad = DetectorParams {
+            cross_margin_mm: 0,
+            ..DetectorParams::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("cross_margin_mm"));
+        let mut config = DetectionConfig::default();
+        config.self_test.speed = 0;
+        let e = config.validate().unwrap_err().to_string();
+        assert!(e.contains("self_test.speed"), "{e}");
     }
 }

@@ -2,11 +2,18 @@
 //! [`ftnav_sim::detect::FaultDetector`], with its parameters baked in, so that a robot
 //! computes the ξ̂ the simulator computed on the same readings and commands.
 
-use ftnav_sim::detect::DetectorParams;
+use ftnav_sim::detect::{DetectorParams, SelfTestConfig};
+use ftnav_sim::robot::RobotConfig;
 use std::fmt::Write;
 
-/// The detector's part of the header: its parameters, its state and its two functions.
-pub(super) fn header_part(p: &DetectorParams, max_range_m: f64) -> String {
+/// The detector's part of the header: its parameters, its state, its functions and the
+/// self-test's timing (`test` on `robot`, whose calibration the policy was trained with).
+pub(super) fn header_part(
+    p: &DetectorParams,
+    max_range_m: f64,
+    test: &SelfTestConfig,
+    robot: &RobotConfig,
+) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
@@ -22,6 +29,17 @@ pub(super) fn header_part(p: &DetectorParams, max_range_m: f64) -> String {
          * previous one after at least FTNAV_DET_MIN_MOTION (|left| + |right|) x ms of motion\n\
          * lengthens a streak, any other change ends it; flagged while the streak is at least\n\
          * FTNAV_DET_REPEAT_STREAK).\n\
+         *\n\
+         * The self-test (the fault-tolerant policy, after every FTNAV_SELF_TEST_PERIOD policy\n\
+         * steps, before the next step's first call): keep the latest reading's snapshot\n\
+         * (readings in mm, compass in mrad), turn on the spot to the left, (-SPEED, +SPEED),\n\
+         * for FTNAV_SELF_TEST_TURN_MS and read, then back, (+SPEED, -SPEED), for\n\
+         * FTNAV_SELF_TEST_BACK_MS and read; pass each reading to ftnav_detector_update() as\n\
+         * usual and then the three snapshots to ftnav_detector_cross_check(). A quarter turn\n\
+         * puts each sensor where its neighbour looked: a sensor that reads at least\n\
+         * FTNAV_DET_CROSS_MARGIN_MM longer than the others looking its way, in\n\
+         * FTNAV_DET_CROSS_FLAG_PAIRS comparisons in a row, is not trusted (a turn the compass\n\
+         * measures more than FTNAV_DET_TURN_TOL_MRAD off a quarter is not compared).\n\
          */\n\
          #define FTNAV_DET_MAX_MM {max_mm}UL\n\
          #define FTNAV_DET_NO_ECHO_GAIN {gain}u\n\
@@ -31,14 +49,19 @@ pub(super) fn header_part(p: &DetectorParams, max_range_m: f64) -> String {
          #define FTNAV_DET_REPEAT_TOL_MM {tol}UL\n\
          #define FTNAV_DET_REPEAT_STREAK {streak}u\n\
          #define FTNAV_DET_MIN_MOTION {motion}UL\n\
-         \n\
+         #define FTNAV_DET_CROSS_MARGIN_MM {margin}L\n\
+         #define FTNAV_DET_TURN_TOL_MRAD {turn_tol}\n\
+         #define FTNAV_DET_CROSS_FLAG_PAIRS {flag_pairs}u\n\
+         {self_test}         \n\
          /** What the detector keeps of one sensor. */\n\
          typedef struct {{\n\
          \x20   uint32_t last_mm;    /* previous reading below the maximum */\n\
          \x20   uint16_t score;      /* no-echo evidence */\n\
          \x20   uint16_t streak;     /* repeats after motion */\n\
+         \x20   uint16_t long_pairs; /* self-test comparisons in a row that read long */\n\
          \x20   uint8_t has_last;    /* last_mm is set */\n\
          \x20   uint8_t no_echo;     /* the no-echo flag */\n\
+         \x20   uint8_t reads_long;  /* the self-test's flag */\n\
          }} ftnav_sensor_track;\n\
          \n\
          /** The detector of one robot; owned by the caller. */\n\
@@ -55,8 +78,12 @@ pub(super) fn header_part(p: &DetectorParams, max_range_m: f64) -> String {
          \x20                          int16_t left, int16_t right, uint32_t held_ms,\n\
          \x20                          uint8_t trusted[3]);\n\
          \n\
+         {cross_check}\
          /** A reading in metres as whole millimetres (rounded; negative reads 0). */\n\
          uint32_t ftnav_to_mm(float metres);\n\
+         \n\
+         /** A heading in radians as whole milliradians (rounded). */\n\
+         int16_t ftnav_to_mrad(float radians);\n\
          \n",
         max_mm = ftnav_sim::detect::to_mm(max_range_m),
         gain = p.no_echo_gain,
@@ -66,8 +93,44 @@ pub(super) fn header_part(p: &DetectorParams, max_range_m: f64) -> String {
         tol = p.repeat_tolerance_mm,
         streak = p.repeat_streak,
         motion = p.min_motion,
+        margin = p.cross_margin_mm,
+        turn_tol = p.turn_tolerance_mrad,
+        flag_pairs = p.cross_flag_pairs,
+        self_test = self_test_defines(test, robot),
+        cross_check = CROSS_CHECK_DECLARATIONS,
     );
     h
+}
+
+/// The header's self-test snapshot and cross-check.
+const CROSS_CHECK_DECLARATIONS: &str = "\
+/** The readings (mm; right, front, left) and the compass (mrad) at one moment. */
+typedef struct {
+    uint32_t readings_mm[3];
+    int16_t heading_mrad;
+} ftnav_snapshot;
+
+/** After a self-test's turn back (and its ftnav_detector_update): compares the
+ *  snapshots before the turn, after it and after the turn back; writes xi-hat. */
+void ftnav_detector_cross_check(ftnav_detector *d, const ftnav_snapshot *before,
+                                const ftnav_snapshot *turned,
+                                const ftnav_snapshot *after, uint8_t trusted[3]);
+
+";
+
+/// The self-test's period, wheel speed and turn times (by `robot`'s calibration).
+fn self_test_defines(test: &SelfTestConfig, robot: &RobotConfig) -> String {
+    let ms = |lag_steps| (test.turn_seconds(robot, lag_steps) * 1000.0).round() as u32;
+    format!(
+        "#define FTNAV_SELF_TEST_PERIOD {}u\n\
+         #define FTNAV_SELF_TEST_SPEED {}\n\
+         #define FTNAV_SELF_TEST_TURN_MS {}u\n\
+         #define FTNAV_SELF_TEST_BACK_MS {}u\n",
+        test.period,
+        test.turn_speed(robot),
+        ms(1),
+        ms(2)
+    )
 }
 
 /// The detector's code.
@@ -79,9 +142,16 @@ void ftnav_detector_reset(ftnav_detector *d)
         d->sensors[i].last_mm = 0;
         d->sensors[i].score = 0;
         d->sensors[i].streak = 0;
+        d->sensors[i].long_pairs = 0;
         d->sensors[i].has_last = 0;
         d->sensors[i].no_echo = 0;
+        d->sensors[i].reads_long = 0;
     }
+}
+
+static uint8_t ftnav_distrusted(const ftnav_sensor_track *t)
+{
+    return (uint8_t)(t->no_echo || t->streak >= FTNAV_DET_REPEAT_STREAK || t->reads_long);
 }
 
 void ftnav_detector_update(ftnav_detector *d, const uint32_t readings_mm[3],
@@ -121,7 +191,74 @@ void ftnav_detector_update(ftnav_detector *d, const uint32_t readings_mm[3],
         } else if (t->score == 0) {
             t->no_echo = 0;
         }
-        trusted[i] = (uint8_t)!(t->no_echo || t->streak >= FTNAV_DET_REPEAT_STREAK);
+        trusted[i] = (uint8_t)!ftnav_distrusted(t);
+    }
+}
+
+/* a - b wrapped into (-pi, pi], milliradians (6283 to a turn). */
+static int16_t ftnav_turn_between(int16_t a, int16_t b)
+{
+    int16_t d = (int16_t)(((int32_t)a - (int32_t)b) % 6283);
+    if (d > 3141) d = (int16_t)(d - 6283);
+    else if (d <= -3141) d = (int16_t)(d + 6283);
+    return d;
+}
+
+typedef struct {
+    uint16_t pairs, longer, shorter;
+} ftnav_cross_count;
+
+static void ftnav_compare(ftnav_cross_count count[3], const uint8_t heard[3],
+                          uint8_t s, uint32_t a, uint8_t o, uint32_t b)
+{
+    int32_t d;
+    if (a >= FTNAV_DET_MAX_MM || b >= FTNAV_DET_MAX_MM || !heard[s] || !heard[o]) return;
+    d = (int32_t)a - (int32_t)b;
+    ++count[s].pairs;
+    ++count[o].pairs;
+    if (d >= FTNAV_DET_CROSS_MARGIN_MM) { ++count[s].longer; ++count[o].shorter; }
+    if (-d >= FTNAV_DET_CROSS_MARGIN_MM) { ++count[o].longer; ++count[s].shorter; }
+}
+
+void ftnav_detector_cross_check(ftnav_detector *d, const ftnav_snapshot *before,
+                                const ftnav_snapshot *turned,
+                                const ftnav_snapshot *after, uint8_t trusted[3])
+{
+    ftnav_cross_count count[3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    uint8_t heard[3];
+    const ftnav_snapshot *sides[2];
+    uint8_t i, front_short;
+    sides[0] = before;
+    sides[1] = after;
+    for (i = 0; i < 3; ++i) {
+        const ftnav_sensor_track *t = &d->sensors[i];
+        heard[i] = (uint8_t)!(t->no_echo || t->streak >= FTNAV_DET_REPEAT_STREAK);
+    }
+    for (i = 0; i < 2; ++i) {
+        int16_t turn = ftnav_turn_between(turned->heading_mrad, sides[i]->heading_mrad);
+        int16_t off = (int16_t)(turn - 1571);
+        if (off < 0) off = (int16_t)-off;
+        if (off <= FTNAV_DET_TURN_TOL_MRAD) {
+            /* right 0, front 1, left 2 */
+            ftnav_compare(count, heard, 1, sides[i]->readings_mm[1], 0, turned->readings_mm[0]);
+            ftnav_compare(count, heard, 2, sides[i]->readings_mm[2], 1, turned->readings_mm[1]);
+        }
+    }
+    front_short = (uint8_t)(count[1].pairs >= 2 && count[1].shorter == count[1].pairs);
+    for (i = 0; i < 3; ++i) {
+        ftnav_sensor_track *t = &d->sensors[i];
+        if (count[i].pairs >= 2) {
+            uint8_t is_long = (uint8_t)(count[i].longer == count[i].pairs
+                                        && !(i != 1 && front_short));
+            if (is_long) {
+                uint32_t n = (uint32_t)t->long_pairs + count[i].pairs;
+                t->long_pairs = (uint16_t)(n > 0xffffu ? 0xffffu : n);
+            } else {
+                t->long_pairs = 0;
+            }
+            t->reads_long = (uint8_t)(t->long_pairs >= FTNAV_DET_CROSS_FLAG_PAIRS);
+        }
+        trusted[i] = (uint8_t)!ftnav_distrusted(t);
     }
 }
 
@@ -131,5 +268,14 @@ uint32_t ftnav_to_mm(float metres)
     if (!(mm >= 1.0f)) return 0;
     if (mm >= 4294967040.0f) return 0xffffffffUL;
     return (uint32_t)mm;
+}
+
+int16_t ftnav_to_mrad(float radians)
+{
+    float m = radians * 1000.0f;
+    if (!(m == m)) return 0;
+    if (m > 4000.0f) m = 4000.0f;
+    if (m < -4000.0f) m = -4000.0f;
+    return (int16_t)(m < 0.0f ? m - 0.5f : m + 0.5f);
 }
 "#;

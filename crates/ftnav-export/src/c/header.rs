@@ -180,7 +180,12 @@ fn declarations(h: &mut String, p: &PolicySummary) {
          #endif /* FTNAV_POLICY_H */\n",
         detector = super::detector::header_part(
             &ftnav_sim::detect::DetectorParams::default(),
-            p.max_range
+            p.max_range,
+            &ftnav_sim::detect::SelfTestConfig::default(),
+            &ftnav_sim::robot::RobotConfig {
+                speed_per_unit: p.speed_per_unit,
+                ..ftnav_sim::robot::RobotConfig::default()
+            },
         ),
     );
 }

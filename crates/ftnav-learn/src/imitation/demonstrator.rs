@@ -31,7 +31,7 @@
 //!   small turn (2, −2) or (−2, 2), so the robot does not circle.
 
 use crate::policy::fault_tolerant::{
-    FaultTolerantPolicy, MOVEMENT_ACTIONS, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS,
+    start_step, FaultTolerantPolicy, MOVEMENT_ACTIONS, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS,
     READING_VALUES,
 };
 use crate::policy::Policy;
@@ -289,6 +289,10 @@ impl Policy for ScanningDemonstrator {
     }
 
     fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
+        let observation = match start_step(env, observation) {
+            Ok(o) => o,
+            Err(done) => return *done,
+        };
         let working = observation.working;
         let max_range = env.config().sensors.max_range;
         let (moves, readings, movement) = if working[FRONT] && !self.lopsided {

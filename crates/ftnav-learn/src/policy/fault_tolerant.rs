@@ -59,6 +59,21 @@ pub const PERCEPTION_SECONDS: f64 = 1.0;
 /// Duration of the movement action, seconds (t_mov).
 pub const MOVE_SECONDS: f64 = 4.0;
 
+/// Starts a step of perception moves: with the robot's self-test first when it is due
+/// ([`Env::self_test_due`], [`Env::self_test`]). Returns the observation to decide on (the
+/// self-test's last, or `observation`), or the step that ended the episode.
+pub fn start_step(env: &mut Env, observation: &Observation) -> Result<Observation, Box<Step>> {
+    if !env.self_test_due() {
+        return Ok(*observation);
+    }
+    let step = env.self_test().last();
+    if step.done() {
+        Err(Box::new(step))
+    } else {
+        Ok(step.observation)
+    }
+}
+
 /// The fault-tolerant modular policy.
 #[derive(Clone, Debug)]
 pub struct FaultTolerantPolicy {
@@ -213,7 +228,10 @@ impl Policy for FaultTolerantPolicy {
         self.movement_command()
     }
 
-    fn run_step(&mut self, env: &mut Env, _observation: &Observation) -> Step {
+    fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
+        if let Err(done) = start_step(env, observation) {
+            return *done;
+        }
         let commands = self.perception_commands();
         let mut readings = [Observation::default(); READINGS];
         for (k, cmd) in commands.into_iter().enumerate() {

@@ -95,24 +95,22 @@ fn the_fault_tolerant_policy_records_three_perception_moves_per_step() {
     let log = &r.move_logs[0];
     let kinds: Vec<MoveKind> = log.moves.iter().map(|m| m.kind).collect();
     assert_eq!(kinds[0], MoveKind::Start);
-    for chunk in kinds[1..].chunks(4) {
-        if chunk.len() == 4 {
-            assert_eq!(
-                chunk,
-                [
-                    MoveKind::Perception,
-                    MoveKind::Perception,
-                    MoveKind::Perception,
-                    MoveKind::PolicyStep
-                ]
-            );
+    // Each step: three perception moves and the movement; after every third step the
+    // self-test's two turns (perception moves too) come first.
+    let mut expected = vec![MoveKind::Start];
+    for step in 1..=60 {
+        if step > 1 && (step - 1) % 3 == 0 {
+            expected.extend([MoveKind::Perception; 2]);
         }
+        expected.extend([MoveKind::Perception; 3]);
+        expected.push(MoveKind::PolicyStep);
     }
+    assert_eq!(kinds, expected[..kinds.len()]);
     let last = log.moves.last().unwrap();
     if r.trajectories[0].collided {
         assert!(last.collided);
     } else {
-        assert_eq!(kinds.len(), 1 + 4 * 60);
+        assert_eq!(kinds.len(), 1 + 4 * 60 + 2 * 19);
     }
     // Samples every 0.25 s: a 1 s perception move has 3 inner samples and its end.
     let ends: Vec<u32> = log.moves.iter().map(|m| m.samples_end).collect();

@@ -15,17 +15,20 @@
 //!
 //! [`Env::perceive`] makes an unrewarded move followed by a reading that does not count as
 //! a policy step — the fault-tolerant policy's perception moves use it, in the same
-//! simulator.
+//! simulator. [`Env::self_test`] makes the robot's self-test (two such moves, a quarter
+//! turn on the spot and back, whose readings the fault detector compares across sensors);
+//! policies that make perception moves start a step with it when [`Env::self_test_due`].
 
 pub use crate::config::{EpisodeConfig, SimConfig};
 pub use crate::reward::{ForwardBasis, RewardConfig};
 
 mod episode;
 pub(crate) mod error;
+mod self_test;
 mod task;
 mod types;
 
 pub use episode::EpisodeSummary;
 pub use error::EnvError;
 pub use task::Env;
-pub use types::{Info, Observation, ResetOptions, Step};
+pub use types::{Info, Observation, ResetOptions, SelfTestSteps, Step};

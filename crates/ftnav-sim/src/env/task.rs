@@ -5,7 +5,7 @@ use super::types::{Info, Observation, ResetOptions, Step};
 use crate::collision::{clear_along, first_contact_near, NearWalls, CONTACT_SLOP};
 use crate::config::SimConfig;
 use crate::coverage::CoverageGrid;
-use crate::detect::{to_mm, FaultDetector, SensorDetection, XiMode};
+use crate::detect::{to_mm, FaultDetector, SensorDetection, Snapshot, XiMode};
 use crate::faults::{FaultSpec, FaultState, N_SENSORS};
 use crate::geom::{Aabb, Pose};
 use crate::record::{MoveKind, MoveRecord, Recorder, Recording};
@@ -27,6 +27,18 @@ mod tags {
     pub const COMPASS: u64 = 5;
     pub const FAULT: u64 = 6;
     pub const ONSET: u64 = 7;
+}
+
+/// What one reading of the sensors gave ([`Env::sense`]).
+#[derive(Clone, Copy, Debug)]
+struct Sensed {
+    /// The readings after noise and faults, metres.
+    readings: [f64; N_SENSORS],
+    truth: [f64; N_SENSORS],
+    /// The compass heading, radians.
+    compass: f64,
+    detected: [bool; N_SENSORS],
+    true_working: [bool; N_SENSORS],
 }
 
 /// The outcome of one move.
@@ -65,7 +77,7 @@ impl Streams {
 #[derive(Clone, Debug)]
 pub struct Env {
     /// Shared by the clones of an environment (a batch's environments read one copy).
-    cfg: Arc<SimConfig>,
+    pub(super) cfg: Arc<SimConfig>,
     world: Arc<World>,
     world_seed: Option<u64>,
     pinned: bool,
@@ -111,6 +123,11 @@ pub(super) struct EpisodeState {
     pub(super) last_ranges: [f64; N_SENSORS],
     /// How each sensor's online fault detection went so far.
     pub(super) detection: [SensorDetection; N_SENSORS],
+    /// The latest reading as the detector took it (millimetres) and the compass then
+    /// (radians): a self-test's first comparison.
+    pub(super) last_reading: ([u32; N_SENSORS], f64),
+    /// The policy step after which the latest self-test was made.
+    pub(super) self_tested_at: Option<u32>,
 }
 
 impl Env {
@@ -343,7 +360,7 @@ impl Env {
             r.start(pose, self.coverage.visits().len());
         }
         self.tally = StepTally::begin(self.progress());
-        let (observation, info) = self.observe([0, 0], 0.0, [0, 0], false, true);
+        let (observation, info) = self.observe([0, 0], 0.0, [0, 0], false, true, None);
         self.last = Step {
             observation,
             reward: 0.0,
@@ -366,18 +383,26 @@ impl Env {
 
     /// One policy step of a given duration (the policy's own step length).
     pub fn step_for(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
-        self.act(cmd, seconds, true)
+        self.act(cmd, seconds, true, None)
     }
 
     /// An unrewarded move followed by a reading that does not count as a policy step
     /// (perception moves). A collision ends the episode as in [`Env::step`].
     pub fn perceive(&mut self, cmd: WheelCommand, seconds: f64) -> Step {
-        self.act(cmd, seconds, false)
+        self.act(cmd, seconds, false, None)
     }
 
     /// A move (clamped to the motor range) and the reading after it; a policy step also
     /// counts and is scored.
-    fn act(&mut self, cmd: WheelCommand, seconds: f64, policy_step: bool) -> Step {
+    /// `self_test`: the self-test's earlier readings, for the detector to compare with this
+    /// move's ([`Env::self_test`]).
+    pub(super) fn act(
+        &mut self,
+        cmd: WheelCommand,
+        seconds: f64,
+        policy_step: bool,
+        self_test: Option<(Snapshot, Snapshot)>,
+    ) -> Step {
         if self.ep.done {
             return self.last;
         }
@@ -405,6 +430,7 @@ impl Env {
             moved.encoders,
             moved.collided,
             false,
+            self_test,
         );
         let truncated =
             policy_step && !moved.collided && self.ep.step >= self.cfg.episode.max_steps;
@@ -549,18 +575,17 @@ impl Env {
         }
     }
 
-    /// Reads the sensors and compass at the current pose, after `command` was held for
-    /// `held_seconds`: the faults act on the readings, the detector takes them, and the
-    /// readings of the sensors not trusted (by the truth or by ξ̂, as configured) reach the
-    /// policy as the maximum range.
-    fn observe(
+    /// Reads the sensors and the compass at the current pose, after `command` was held
+    /// for `held_seconds`: the faults act on the readings, the detector takes them (and
+    /// compares them with a self-test's earlier ones when given), and the detection
+    /// counters advance.
+    #[inline]
+    fn sense(
         &mut self,
         command: [i32; 2],
         held_seconds: f64,
-        encoders: [i32; 2],
-        collided: bool,
-        first: bool,
-    ) -> (Observation, Info) {
+        self_test: Option<(Snapshot, Snapshot)>,
+    ) -> Sensed {
         let sensors = &self.cfg.sensors;
         let max = sensors.max_range;
         let pose = self.state.pose;
@@ -575,10 +600,22 @@ impl Env {
                 .faults
                 .apply(i, step, clean, max, &mut self.streams.fault);
         }
+        let compass = self
+            .cfg
+            .robot
+            .compass
+            .read(pose.theta, &mut self.streams.compass);
         let held_ms = (held_seconds * 1000.0)
             .round()
             .clamp(0.0, f64::from(u32::MAX)) as u32;
-        let detected = self.detector.update(readings.map(to_mm), command, held_ms);
+        let readings_mm = readings.map(to_mm);
+        let mut detected = self.detector.update(readings_mm, command, held_ms);
+        self.ep.last_reading = (readings_mm, compass);
+        if let Some((before, turned)) = self_test {
+            detected = self
+                .detector
+                .cross_check(before, turned, self.ep.last_snapshot());
+        }
         let true_working = self.faults.working_at(step);
         for (i, d) in self.ep.detection.iter_mut().enumerate() {
             d.readings += 1;
@@ -591,6 +628,38 @@ impl Env {
                 d.faulty_readings += 1;
             }
         }
+        Sensed {
+            readings,
+            truth,
+            compass,
+            detected,
+            true_working,
+        }
+    }
+
+    /// Reads the sensors and compass at the current pose, after `command` was held for
+    /// `held_seconds` ([`Env::sense`]); the readings of the sensors not trusted (by the
+    /// truth or by ξ̂, as configured) reach the policy as the maximum range.
+    fn observe(
+        &mut self,
+        command: [i32; 2],
+        held_seconds: f64,
+        encoders: [i32; 2],
+        collided: bool,
+        first: bool,
+        self_test: Option<(Snapshot, Snapshot)>,
+    ) -> (Observation, Info) {
+        let max = self.cfg.sensors.max_range;
+        let pose = self.state.pose;
+        let step = self.ep.step;
+        let Sensed {
+            readings,
+            truth,
+            compass,
+            detected,
+            true_working,
+            ..
+        } = self.sense(command, held_seconds, self_test);
         let working = match self.cfg.detection.xi {
             XiMode::Oracle => true_working,
             XiMode::Detected => detected,
@@ -606,11 +675,6 @@ impl Env {
             }
         }
         self.ep.last_ranges = ranges;
-        let compass = self
-            .cfg
-            .robot
-            .compass
-            .read(pose.theta, &mut self.streams.compass);
         let observation = Observation {
             ranges,
             range_deltas: deltas,

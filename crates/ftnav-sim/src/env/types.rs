@@ -94,3 +94,19 @@ impl Step {
         self.terminated || self.truncated
     }
 }
+
+/// The steps of a self-test's two moves ([`Env::self_test`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SelfTestSteps {
+    /// After the quarter turn to the left.
+    pub turned: Step,
+    /// After the turn back (`None` when the first turn ended the episode).
+    pub back: Option<Step>,
+}
+
+impl SelfTestSteps {
+    /// The step of the last move made: what the episode goes on from.
+    pub fn last(&self) -> Step {
+        self.back.unwrap_or(self.turned)
+    }
+}
