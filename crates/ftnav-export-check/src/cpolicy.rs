@@ -3,6 +3,7 @@
 
 use crate::ffi::{CLibrary, CPolicyState};
 use crate::record::c_observation;
+use ftnav_learn::policy::fault_tolerant::start_step;
 use ftnav_learn::policy::Policy;
 use ftnav_sim::env::{Env, Observation, Step};
 use ftnav_sim::robot::WheelCommand;
@@ -62,12 +63,11 @@ impl Policy for CPolicy {
     /// the Arduino sketch does after the movement before.
     fn run_step(&mut self, env: &mut Env, observation: &Observation) -> Step {
         let mut obs = *observation;
-        if self.state.library().calls_per_step > 1 && env.self_test_due() {
-            let s = env.self_test().last();
-            if s.done() {
-                return s;
-            }
-            obs = s.observation;
+        if self.state.library().calls_per_step > 1 {
+            obs = match start_step(env, &obs) {
+                Ok(o) => o,
+                Err(done) => return *done,
+            };
         }
         loop {
             let c = self.state.step(&c_observation(&obs, self.max_range));

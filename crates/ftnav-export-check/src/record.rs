@@ -4,7 +4,7 @@
 use crate::ffi::CObservation;
 use crate::reference::{Decision, FaultTolerantReference, SimpleReference};
 use ftnav_learn::policy::fault_tolerant::{
-    FaultTolerantPolicy, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS,
+    start_step, FaultTolerantPolicy, MOVE_SECONDS, PERCEPTION_SECONDS, READINGS,
 };
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_learn::policy::simple::SimplePolicy;
@@ -152,13 +152,10 @@ fn record_fault_tolerant(
         };
     loop {
         // The policy's own run_step, one move at a time: the self-test first when due.
-        if env.self_test_due() {
-            let s = env.self_test().last();
-            if s.done() {
-                return calls;
-            }
-            obs = s.observation;
-        }
+        obs = match start_step(env, &obs) {
+            Ok(o) => o,
+            Err(_) => return calls,
+        };
         let commands = policy.perception_commands();
         let mut readings = [Observation::default(); READINGS];
         let mut ended: Option<Step> = None;

@@ -29,18 +29,6 @@ mod tags {
     pub const ONSET: u64 = 7;
 }
 
-/// What one reading of the sensors gave ([`Env::sense`]).
-#[derive(Clone, Copy, Debug)]
-struct Sensed {
-    /// The readings after noise and faults, metres.
-    readings: [f64; N_SENSORS],
-    truth: [f64; N_SENSORS],
-    /// The compass heading, radians.
-    compass: f64,
-    detected: [bool; N_SENSORS],
-    true_working: [bool; N_SENSORS],
-}
-
 /// The outcome of one move.
 #[derive(Clone, Copy, Debug)]
 struct Moved {
@@ -575,17 +563,20 @@ impl Env {
         }
     }
 
-    /// Reads the sensors and the compass at the current pose, after `command` was held
-    /// for `held_seconds`: the faults act on the readings, the detector takes them (and
-    /// compares them with a self-test's earlier ones when given), and the detection
-    /// counters advance.
-    #[inline]
-    fn sense(
+    /// Reads the sensors and compass at the current pose, after `command` was held for
+    /// `held_seconds`: the faults act on the readings, the detector takes them (and compares
+    /// them with a self-test's earlier ones when given), the detection counters advance,
+    /// and the readings of the sensors not trusted (by the truth or by ξ̂, as configured)
+    /// reach the policy as the maximum range.
+    fn observe(
         &mut self,
         command: [i32; 2],
         held_seconds: f64,
+        encoders: [i32; 2],
+        collided: bool,
+        first: bool,
         self_test: Option<(Snapshot, Snapshot)>,
-    ) -> Sensed {
+    ) -> (Observation, Info) {
         let sensors = &self.cfg.sensors;
         let max = sensors.max_range;
         let pose = self.state.pose;
@@ -628,38 +619,6 @@ impl Env {
                 d.faulty_readings += 1;
             }
         }
-        Sensed {
-            readings,
-            truth,
-            compass,
-            detected,
-            true_working,
-        }
-    }
-
-    /// Reads the sensors and compass at the current pose, after `command` was held for
-    /// `held_seconds` ([`Env::sense`]); the readings of the sensors not trusted (by the
-    /// truth or by ξ̂, as configured) reach the policy as the maximum range.
-    fn observe(
-        &mut self,
-        command: [i32; 2],
-        held_seconds: f64,
-        encoders: [i32; 2],
-        collided: bool,
-        first: bool,
-        self_test: Option<(Snapshot, Snapshot)>,
-    ) -> (Observation, Info) {
-        let max = self.cfg.sensors.max_range;
-        let pose = self.state.pose;
-        let step = self.ep.step;
-        let Sensed {
-            readings,
-            truth,
-            compass,
-            detected,
-            true_working,
-            ..
-        } = self.sense(command, held_seconds, self_test);
         let working = match self.cfg.detection.xi {
             XiMode::Oracle => true_working,
             XiMode::Detected => detected,
