@@ -109,21 +109,26 @@ impl SegmentGrid {
                 limit: MAX_GRID_ENTRIES as f64,
             });
         }
-        // Two passes (count per cell, then fill one flat array): no per-cell vectors.
-        let mut counts = vec![0u32; cols * rows + 1];
-        grid.for_each_cell_of(segments, |cell, _| counts[cell + 1] += 1);
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
+        // One pass over the walls' cells gathers the (cell, wall) pairs; a counting sort by
+        // cell then fills one flat array (walls in order within a cell): no per-cell vectors.
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        grid.for_each_cell_of(segments, |cell, seg| pairs.push((cell as u32, seg)));
+        let mut starts = vec![0u32; cols * rows + 1];
+        for &(cell, _) in &pairs {
+            starts[cell as usize + 1] += 1;
         }
-        let mut fill = counts.clone();
-        grid.items = vec![0; counts[cols * rows] as usize];
-        let mut items = std::mem::take(&mut grid.items);
-        grid.for_each_cell_of(segments, |cell, seg| {
-            items[fill[cell] as usize] = seg;
-            fill[cell] += 1;
-        });
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
+        }
+        let mut fill = starts.clone();
+        let mut items = vec![0u32; pairs.len()];
+        for &(cell, seg) in &pairs {
+            let slot = &mut fill[cell as usize];
+            items[*slot as usize] = seg;
+            *slot += 1;
+        }
         grid.items = items;
-        grid.starts = counts;
+        grid.starts = starts;
         Ok(grid)
     }
 
@@ -132,9 +137,12 @@ impl SegmentGrid {
     fn for_each_cell_of(&self, segments: &[Segment], mut f: impl FnMut(usize, u32)) {
         for (i, s) in segments.iter().enumerate() {
             let (c0, r0, c1, r1) = self.cell_range(&s.aabb().inflated(1e-9));
+            // An axis-aligned wall touches every cell of its box's range: the test is
+            // needed only for the others.
+            let axis_aligned = s.a.x == s.b.x || s.a.y == s.b.y;
             for r in r0..=r1 {
                 for c in c0..=c1 {
-                    if segment_touches_box(s, &self.cell_box(c, r).inflated(1e-9)) {
+                    if axis_aligned || segment_touches_box(s, &self.cell_box(c, r).inflated(1e-9)) {
                         f(r * self.cols + c, i as u32);
                     }
                 }
@@ -388,6 +396,57 @@ mod tests {
             World::new(vec![Segment::new(nan, p)]).unwrap_err(),
             WorldError::NonFinite { index: 0 }
         );
+    }
+
+    /// The grid's cell lists by their definition: every wall tested against every cell.
+    fn cell_lists_by_definition(w: &World) -> Vec<Vec<u32>> {
+        let g = w.grid();
+        let mut lists = vec![Vec::new(); g.cols() * g.rows()];
+        for r in 0..g.rows() {
+            for c in 0..g.cols() {
+                let cell = g.cell_box(c, r).inflated(1e-9);
+                for (i, s) in w.segments().iter().enumerate() {
+                    if s.aabb().inflated(1e-9).intersects(&cell) && segment_touches_box(s, &cell) {
+                        lists[r * g.cols() + c].push(i as u32);
+                    }
+                }
+            }
+        }
+        lists
+    }
+
+    proptest::proptest! {
+        /// The one-pass build, which skips the touch test of axis-aligned walls, lists
+        /// exactly the walls that touch each cell, in order: walls on a lattice that puts
+        /// many ends and lines on cell borders (0.5 m), slanted ones among them.
+        #[test]
+        fn the_grid_lists_exactly_the_walls_touching_each_cell(
+            walls in proptest::collection::vec(
+                (0u32..40, 0u32..20, 0u32..40, 0u32..20, 0u8..3), 1..30)
+        ) {
+            let step = 0.25;
+            let segs: Vec<Segment> = walls
+                .iter()
+                .filter_map(|&(x0, y0, x1, y1, kind)| {
+                    let a = Vec2::new(f64::from(x0) * step, f64::from(y0) * step);
+                    let b = match kind {
+                        0 => Vec2::new(f64::from(x1) * step, a.y),
+                        1 => Vec2::new(a.x, f64::from(y1) * step * 0.57),
+                        _ => Vec2::new(f64::from(x1) * step * 1.14, f64::from(y1) * step),
+                    };
+                    (a != b).then(|| Segment::new(a, b))
+                })
+                .collect();
+            proptest::prop_assume!(!segs.is_empty());
+            let w = World::new(segs).unwrap();
+            let g = w.grid();
+            let expected = cell_lists_by_definition(&w);
+            for r in 0..g.rows() {
+                for c in 0..g.cols() {
+                    proptest::prop_assert_eq!(g.cell_items(c, r), &expected[r * g.cols() + c][..]);
+                }
+            }
+        }
     }
 
     #[test]
