@@ -184,3 +184,22 @@ def test_vector_episode_length():
         gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, max_episode_steps=100)
     longer = {"episode": {"max_steps": 90}}
     assert length(gymnasium.make_vec("ftnav/Maze-v0", num_envs=2, config=longer, max_episode_steps=90)) == 90
+
+
+def test_the_wheel_trim_in_a_dict_config_straightens_a_weak_motor():
+    """``config={"robot": {"wheel_trim": {"enabled": True}}}`` reaches the simulator: with the
+    left motor at half strength the encoders of a straight command (0.4 → 20 units each)
+    show the left wheel at half the right's speed open loop, and at about the right's once
+    the trim has learnt the motors (the observation's last two values)."""
+
+    def wheel_ratio(config):
+        env = ftnav.MazeEnv(fault="motor:left=0.5", maze_seed=2019, config=config)
+        env.reset(seed=3)
+        for _ in range(6):
+            obs, _, terminated, truncated, _ = env.step(np.array([0.4, 0.4]))
+            assert not (terminated or truncated)
+        env.close()
+        return obs[6] / obs[7]
+
+    assert wheel_ratio(None) == pytest.approx(0.5, abs=0.06)
+    assert wheel_ratio({"robot": {"wheel_trim": {"enabled": True}}}) == pytest.approx(1.0, abs=0.06)

@@ -21,6 +21,7 @@ use crate::geom::{wrap_angle, Path, Pose, Vec2};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
+pub use trim::{WheelTrim, WheelTrimConfig};
 
 /// Physical parameters of the robot and its actuator and proprioceptive sensor models.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,6 +42,8 @@ pub struct RobotConfig {
     pub motion_noise: MotionNoiseConfig,
     /// Compass model.
     pub compass: CompassConfig,
+    /// The wheel trim beneath the policy (off by default, [`trim`]).
+    pub wheel_trim: WheelTrimConfig,
 }
 
 impl Default for RobotConfig {
@@ -53,6 +56,7 @@ impl Default for RobotConfig {
             motor: MotorConfig::default(),
             motion_noise: MotionNoiseConfig::default(),
             compass: CompassConfig::default(),
+            wheel_trim: WheelTrimConfig::default(),
         }
     }
 }
@@ -78,7 +82,10 @@ impl RobotConfig {
         self.motion_noise
             .validate()
             .map_err(|e| e.within("motion_noise"))?;
-        self.compass.validate().map_err(|e| e.within("compass"))
+        self.compass.validate().map_err(|e| e.within("compass"))?;
+        self.wheel_trim
+            .validate()
+            .map_err(|e| e.within("wheel_trim"))
     }
 }
 
@@ -541,6 +548,8 @@ pub fn arc_motion(pose: &Pose, speeds: [f64; 2], axle_track: f64, dt: f64) -> (P
     };
     (path, Pose::new(end.x, end.y, end_theta))
 }
+
+pub mod trim;
 
 #[cfg(test)]
 mod tests;

@@ -216,6 +216,42 @@ fn a_weak_motor_shows_in_the_encoders() {
 }
 
 #[test]
+fn the_wheel_trim_drives_a_weak_motor_straight() {
+    // Heading change over the sixth 4 s step of (20, 20) with the left motor at half (the
+    // trim acts once each wheel has been sent 100 units: five such steps).
+    let turn = |trim: bool| {
+        let mut cfg = quiet_config();
+        cfg.robot.wheel_trim.enabled = trim;
+        let mut env = Env::new(cfg).unwrap();
+        env.set_world(open_box());
+        start(
+            &mut env,
+            Pose::new(2.0, 2.0, 0.0),
+            FaultSpec::parse("motor:left=0.5").unwrap(),
+        );
+        for _ in 0..5 {
+            env.step(WheelCommand::new(20, 20));
+        }
+        let before = env.state().pose.theta;
+        let s = env.step(WheelCommand::new(20, 20));
+        (
+            ftnav_sim::geom::wrap_angle(env.state().pose.theta - before),
+            s.observation.encoders,
+        )
+    };
+    let (open_loop, enc_open) = turn(false);
+    let (trimmed, enc_trimmed) = turn(true);
+    // Open loop: the wheels run at 10 and 20 units, 0.1 rad/s, 0.33 rad in 4 s.
+    assert_eq!(enc_open, [10, 20]);
+    assert!(open_loop > 0.3, "open loop turned {open_loop} rad");
+    // Trimmed: the left wheel is sent about 40 and runs at about 20, as the right (the
+    // lag's transient from 10 to 20 costs it a unit of this step's mean).
+    assert_eq!(enc_trimmed[1], 20);
+    assert!((19..=21).contains(&enc_trimmed[0]), "{enc_trimmed:?}");
+    assert!(trimmed.abs() < 0.05, "trimmed turned {trimmed} rad");
+}
+
+#[test]
 fn a_bad_config_names_the_field() {
     let mut cfg = SimConfig::default();
     cfg.sensors.noise.w_hit = 0.5;

@@ -11,7 +11,9 @@ use crate::geom::{Aabb, Pose};
 use crate::record::{MoveKind, MoveRecord, Recorder, Recording};
 use crate::reward::{MoveEnd, Progress, StepTally};
 use crate::rng::{derive_seed, SimRng};
-use crate::robot::{arc_motion, lag_pieces_with, LagTable, MovePlan, RobotState, WheelCommand};
+use crate::robot::{
+    arc_motion, lag_pieces_with, LagTable, MovePlan, RobotState, WheelCommand, WheelTrim,
+};
 use crate::sensor::SensorRig;
 use crate::world::start::sample_start_pose_with;
 use crate::world::{QueryScratch, World};
@@ -116,6 +118,8 @@ pub(super) struct EpisodeState {
     pub(super) last_reading: ([u32; N_SENSORS], f64),
     /// The policy step after which the latest self-test was made.
     pub(super) self_tested_at: Option<u32>,
+    /// What the wheel trim has learnt of the motors in this episode.
+    pub(super) trim: WheelTrim,
 }
 
 impl Env {
@@ -396,7 +400,24 @@ impl Env {
         }
         let cmd = cmd.clamped(self.cfg.robot.max_command);
         let elapsed_before = self.ep.elapsed;
-        let moved = self.advance(cmd, seconds);
+        // The reward counts the policy's command; the motors, the detector and the record
+        // get the one the wheel trim sends (the same while it is off).
+        let trim = self.cfg.robot.wheel_trim;
+        let sent = if trim.enabled {
+            let [left, right] =
+                self.ep
+                    .trim
+                    .command(&trim, [cmd.left, cmd.right], self.cfg.robot.max_command);
+            WheelCommand::new(left, right)
+        } else {
+            cmd
+        };
+        let moved = self.advance(sent, seconds);
+        if trim.enabled {
+            self.ep
+                .trim
+                .learn(&trim, [sent.left, sent.right], moved.encoders);
+        }
         self.tally.add(cmd, seconds);
         if policy_step {
             self.ep.step += 1;
@@ -413,7 +434,7 @@ impl Env {
             self.tally = StepTally::begin(at_end);
         }
         let (observation, info) = self.observe(
-            [cmd.left, cmd.right],
+            [sent.left, sent.right],
             seconds,
             moved.encoders,
             moved.collided,
@@ -437,7 +458,7 @@ impl Env {
                 MoveKind::Perception
             };
             let moved_seconds = self.ep.elapsed - elapsed_before;
-            self.record_move(kind, [cmd.left, cmd.right], moved_seconds);
+            self.record_move(kind, [sent.left, sent.right], moved_seconds);
         }
         self.last
     }
