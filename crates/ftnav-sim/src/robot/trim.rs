@@ -18,6 +18,10 @@ use serde::{Deserialize, Serialize};
 /// The least command sum per wheel, motor units, before the trim acts: a few moves.
 pub const TRIM_MIN_SAMPLES: i64 = 100;
 
+/// The most a command is scaled up (×5): a wheel that barely turns is not sent the
+/// maximum while the other one stops, which would stall the robot.
+pub const TRIM_MAX_GAIN: i64 = 5;
+
 /// The wheel trim's parameters (`[robot.wheel_trim]`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -82,9 +86,9 @@ impl WheelTrim {
         let (mut left, mut right) = (i64::from(cmd[0]), i64::from(cmd[1]));
         let lower = 1000 - cfg.dead_band_permille;
         if r < lower {
-            left = left * 1000 / r.max(1);
+            left = left * 1000 / r.max(1000 / TRIM_MAX_GAIN);
         } else if r * lower > 1_000_000 {
-            right = right * r / 1000;
+            right = right * r.min(1000 * TRIM_MAX_GAIN) / 1000;
         } else {
             return cmd;
         }
@@ -143,6 +147,19 @@ mod tests {
         assert_eq!(t.command(&cfg, [-10, 10], 50), [-20, 10]);
         let right = learnt([1.0, 0.5], 10);
         assert_eq!(right.command(&cfg, [20, 20], 50), [20, 40]);
+    }
+
+    #[test]
+    fn a_wheel_that_barely_turns_is_scaled_at_most_five_times() {
+        let cfg = WheelTrimConfig::default();
+        let t = learnt([0.05, 1.0], 10);
+        assert_eq!(t.relative_gain_permille(), Some(50));
+        // ×5 and not ×20: the right wheel keeps turning.
+        assert_eq!(t.command(&cfg, [10, 10], 50), [50, 10]);
+        assert_eq!(
+            learnt([1.0, 0.05], 10).command(&cfg, [10, 10], 50),
+            [10, 50]
+        );
     }
 
     #[test]
