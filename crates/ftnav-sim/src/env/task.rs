@@ -403,15 +403,11 @@ impl Env {
         // The reward counts the policy's command; the motors, the detector and the record
         // get the one the wheel trim sends (the same while it is off).
         let trim = self.cfg.robot.wheel_trim;
-        let sent = if trim.enabled {
-            let [left, right] =
-                self.ep
-                    .trim
-                    .command(&trim, [cmd.left, cmd.right], self.cfg.robot.max_command);
-            WheelCommand::new(left, right)
-        } else {
-            cmd
-        };
+        let [left, right] =
+            self.ep
+                .trim
+                .send(&trim, [cmd.left, cmd.right], self.cfg.robot.max_command);
+        let sent = WheelCommand::new(left, right);
         let moved = self.advance(sent, seconds);
         if trim.enabled {
             self.ep

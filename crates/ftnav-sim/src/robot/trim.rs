@@ -101,6 +101,16 @@ impl WheelTrim {
         [left as i32, right as i32]
     }
 
+    /// The move the robot makes for `cmd` (left, right; within `±max_command`): `cmd`
+    /// itself while the trim is off, else [`WheelTrim::command`]'s.
+    pub fn send(&self, cfg: &WheelTrimConfig, cmd: [i32; 2], max_command: i32) -> [i32; 2] {
+        if cfg.enabled {
+            self.command(cfg, cmd, max_command)
+        } else {
+            cmd
+        }
+    }
+
     /// Learns from one move: the commands sent (left, right) and the encoders' mean speeds
     /// over it.
     pub fn learn(&mut self, cfg: &WheelTrimConfig, sent: [i32; 2], encoders: [i32; 2]) {
