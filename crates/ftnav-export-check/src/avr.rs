@@ -36,12 +36,15 @@ fn lit(v: f32) -> String {
     format!("{v:e}f")
 }
 
-/// The size probe: the policy, a static state and a loop that feeds it volatile inputs, so
-/// that nothing is optimised away. Its flash and static RAM are what the policy costs a
-/// sketch (with the float and libm routines it pulls in).
+/// The size probe: the policy, the online fault detector and the wheel trim with static
+/// states and a loop that feeds them volatile inputs, so that nothing is optimised away.
+/// Its flash and static RAM are what they cost a sketch (with the float, 64-bit and libm
+/// routines they pull in).
 pub const SIZE_PROBE: &str = r#"#include "ftnav_policy.h"
 
 static ftnav_state state;
+static ftnav_detector detector;
+static ftnav_trim trim;
 
 int main(void)
 {
@@ -49,17 +52,30 @@ int main(void)
     volatile int16_t sink;
     ftnav_observation obs;
     ftnav_command cmd;
+    ftnav_snapshot snap;
+    int16_t sent[2] = {0, 0}, enc[2];
     ftnav_reset(&state);
+    ftnav_detector_reset(&detector);
+    ftnav_trim_reset(&trim);
     for (;;) {
         uint8_t i;
+        uint32_t mm[3];
         for (i = 0; i < 3; ++i) {
             obs.ranges_m[i] = in;
-            obs.working[i] = 1;
+            mm[i] = ftnav_to_mm(in);
+            snap.readings_mm[i] = mm[i];
         }
+        snap.heading_mrad = ftnav_to_mrad(in);
+        ftnav_detector_update(&detector, mm, sent[0], sent[1], 1000, obs.working);
+        ftnav_detector_cross_check(&detector, &snap, &snap, &snap, obs.working);
         obs.encoders[0] = in;
         obs.encoders[1] = in;
         obs.compass = in;
+        enc[0] = (int16_t)in;
+        enc[1] = (int16_t)in;
+        ftnav_trim_learn(&trim, sent, enc);
         ftnav_step(&state, &obs, &cmd);
+        ftnav_trim_command(&trim, cmd.left, cmd.right, sent);
         sink = cmd.left + cmd.right;
     }
     (void)sink;
@@ -149,7 +165,9 @@ int main(void)
 {
     static ftnav_state state;
     static ftnav_detector detector;
+    static ftnav_trim trim;
     volatile uint8_t trusted_sink;
+    int16_t sent[2] = {0, 0};
     int16_t held_left = 0, held_right = 0;
     uint32_t held_ms = 0;
     uint16_t i;
@@ -184,8 +202,16 @@ int main(void)
         if (r.reset) {
             ftnav_reset(&state);
             ftnav_detector_reset(&detector);
+            ftnav_trim_reset(&trim);
+            sent[0] = sent[1] = 0;
             held_left = held_right = 0;
             held_ms = 0;
+        } else {
+            /* The trim learns from the move just made, as on the robot. */
+            int16_t enc[2];
+            enc[0] = (int16_t)obs.encoders[0];
+            enc[1] = (int16_t)obs.encoders[1];
+            ftnav_trim_learn(&trim, sent, enc);
         }
         {
             /* The detector runs on every reading, as on the robot (its xi-hat is not fed
@@ -197,9 +223,10 @@ int main(void)
             trusted_sink = (uint8_t)(trusted[0] | (trusted[1] << 1) | (trusted[2] << 2));
         }
         ftnav_step(&state, &obs, &cmd);
+        ftnav_trim_command(&trim, cmd.left, cmd.right, sent);
         spent = cycles() - start - overhead;
-        held_left = cmd.left;
-        held_right = cmd.right;
+        held_left = sent[0];
+        held_right = sent[1];
         held_ms = cmd.hold_ms;
         memcpy(&bits, &cmd.margin, sizeof bits);
         put('R');
@@ -329,6 +356,105 @@ int main(void)
     return 0;
 }
 "#;
+
+/// The wheel-trim firmware: recorded trim inputs in flash; for each it prints
+/// `T <index> <sent left> <sent right> <cycles>` (the command and the learning from its
+/// move), then `E`.
+pub fn trim_firmware(calls: &[crate::record::TrimCall]) -> String {
+    let mut s = String::from(FIRMWARE_INCLUDES);
+    s.push_str(
+        "typedef struct {\n    int16_t command[2];\n    int16_t encoders[2];\n\
+         \x20   uint8_t reset;\n} record;\n\n\
+         static const record RECORDS[] PROGMEM = {\n",
+    );
+    for c in calls {
+        let _ = writeln!(
+            s,
+            "    {{{{{}, {}}}, {{{}, {}}}, {}}},",
+            c.command[0],
+            c.command[1],
+            c.encoders[0],
+            c.encoders[1],
+            u8::from(c.reset)
+        );
+    }
+    s.push_str(FIRMWARE_RUNTIME);
+    s.push_str(TRIM_FIRMWARE_TAIL);
+    s
+}
+
+/// The wheel-trim firmware after the runtime: `main`.
+const TRIM_FIRMWARE_TAIL: &str = r#"
+int main(void)
+{
+    static ftnav_trim trim;
+    uint16_t i;
+    uint32_t overhead, t0;
+    UCSR0A = _BV(U2X0);
+    UBRR0 = 16;
+    UCSR0B = _BV(TXEN0);
+    TCCR1A = 0;
+    TCCR1B = _BV(CS10);
+    TIMSK1 = _BV(TOIE1);
+    sei();
+    t0 = cycles();
+    overhead = cycles() - t0;
+    ftnav_trim_reset(&trim);
+    for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
+        record r;
+        int16_t sent[2];
+        uint32_t start, spent;
+        memcpy_P(&r, &RECORDS[i], sizeof r);
+        if (r.reset) ftnav_trim_reset(&trim);
+        start = cycles();
+        ftnav_trim_command(&trim, r.command[0], r.command[1], sent);
+        ftnav_trim_learn(&trim, sent, r.encoders);
+        spent = cycles() - start - overhead;
+        put('T');
+        put_num(i);
+        put_num(sent[0]);
+        put_num(sent[1]);
+        put_num((long)spent);
+        put('\n');
+    }
+    put('E');
+    put('\n');
+    while (!(UCSR0A & _BV(TXC0))) {
+    }
+    cli();
+    sleep_enable();
+    sleep_cpu();
+    return 0;
+}
+"#;
+
+/// Runs the wheel-trim firmware in simavr; returns the command sent and the cycles of
+/// every move.
+pub fn simulate_trim(elf: &Path, timeout_s: u32) -> Result<Vec<([i32; 2], u64)>, String> {
+    let (text, code) = run_simavr(elf, timeout_s)?;
+    let mut rows = Vec::new();
+    let mut complete = false;
+    for line in strip_ansi(&text).lines() {
+        let f: Vec<&str> = line
+            .trim()
+            .trim_end_matches('.')
+            .split_whitespace()
+            .collect();
+        match f.first() {
+            Some(&"T") if f.len() == 5 => {
+                let num = |i: usize| f[i].parse::<i64>().map_err(|_| format!("bad line {line}"));
+                rows.push(([num(2)? as i32, num(3)? as i32], num(4)? as u64));
+            }
+            Some(&"E") => complete = true,
+            _ => {}
+        }
+    }
+    if complete {
+        Ok(rows)
+    } else {
+        Err(incomplete(&text, code))
+    }
+}
 
 /// Runs the detector firmware in simavr; returns ξ̂ bits and cycles of every update.
 pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, String> {

@@ -6,13 +6,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// A test-only C file compiled with the generated ones: the sizes of the caller-owned
-/// policy state and detector, so that Rust can allocate them without knowing their fields,
+/// policy state, detector and wheel trim, so that Rust can allocate them without knowing their fields,
 /// and the calls per policy step (more than one: the policy makes perception moves).
 pub const SHIM: &str = "#include <stddef.h>\n#include \"ftnav_policy.h\"\n\
 size_t ftnav_state_size(void);\n\
 size_t ftnav_state_size(void) { return sizeof(ftnav_state); }\n\
 size_t ftnav_detector_size(void);\n\
 size_t ftnav_detector_size(void) { return sizeof(ftnav_detector); }\n\
+size_t ftnav_trim_size(void);\n\
+size_t ftnav_trim_size(void) { return sizeof(ftnav_trim); }\n\
 size_t ftnav_calls_per_step(void);\n\
 size_t ftnav_calls_per_step(void) { return FTNAV_CALLS_PER_STEP; }\n";
 

@@ -310,3 +310,74 @@ impl CDetector {
         trusted
     }
 }
+
+type TrimResetFn = unsafe extern "C" fn(*mut c_void);
+type TrimCommandFn = unsafe extern "C" fn(*const c_void, i16, i16, *mut i16);
+type TrimLearnFn = unsafe extern "C" fn(*mut c_void, *const i16, *const i16);
+
+/// The generated wheel trim (`ftnav_trim_reset`, `ftnav_trim_command`, `ftnav_trim_learn`)
+/// with its own caller-owned state.
+#[derive(Debug)]
+pub struct CTrim {
+    reset: TrimResetFn,
+    command: TrimCommandFn,
+    learn: TrimLearnFn,
+    state: Vec<u64>,
+}
+
+// SAFETY: the functions touch only the state buffer passed to them.
+unsafe impl Send for CTrim {}
+
+impl CTrim {
+    /// Loads the trim from a library built by [`crate::compile::host_library`]; its state
+    /// is `ftnav_trim_size()` bytes (from the shim).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let sym = open_library(path)?;
+        // SAFETY: the symbols are the generated functions, whose C signatures are the
+        // function-pointer types above (and the shim's size function).
+        let (reset, command, learn, size) = unsafe {
+            (
+                std::mem::transmute::<*mut c_void, TrimResetFn>(sym("ftnav_trim_reset")?),
+                std::mem::transmute::<*mut c_void, TrimCommandFn>(sym("ftnav_trim_command")?),
+                std::mem::transmute::<*mut c_void, TrimLearnFn>(sym("ftnav_trim_learn")?),
+                std::mem::transmute::<*mut c_void, SizeFn>(sym("ftnav_trim_size")?),
+            )
+        };
+        // SAFETY: `ftnav_trim_size` takes nothing and returns sizeof(ftnav_trim).
+        let bytes = unsafe { size() };
+        let mut t = CTrim {
+            reset,
+            command,
+            learn,
+            state: vec![0; bytes.div_ceil(8).max(1)],
+        };
+        t.reset_state();
+        Ok(t)
+    }
+
+    /// `ftnav_trim_reset`.
+    pub fn reset_state(&mut self) {
+        // SAFETY: the buffer holds at least sizeof(ftnav_trim) bytes, 8-byte aligned.
+        unsafe { (self.reset)(self.state.as_mut_ptr().cast()) }
+    }
+
+    /// `ftnav_trim_command`: the command to send for (left, right).
+    pub fn command(&self, left: i16, right: i16) -> [i16; 2] {
+        let mut sent = [0i16; 2];
+        // SAFETY: as in `reset_state`; `sent` has the two elements the C writes.
+        unsafe { (self.command)(self.state.as_ptr().cast(), left, right, sent.as_mut_ptr()) };
+        sent
+    }
+
+    /// `ftnav_trim_learn`: one move's command sent and encoder speeds.
+    pub fn learn(&mut self, sent: [i16; 2], encoders: [i16; 2]) {
+        // SAFETY: as in `reset_state`; both arrays have the two elements the C reads.
+        unsafe {
+            (self.learn)(
+                self.state.as_mut_ptr().cast(),
+                sent.as_ptr(),
+                encoders.as_ptr(),
+            )
+        };
+    }
+}

@@ -306,3 +306,95 @@ pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
     }
     calls
 }
+
+/// One move as the wheel trim takes it: the policy's command, what the simulator's trim
+/// sent the motors for it, and the encoders' mean speeds over the move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrimCall {
+    /// Forget everything before this move (the first move of an episode).
+    pub reset: bool,
+    /// The policy's command (left, right), motor units.
+    pub command: [i32; 2],
+    /// What the simulator's trim sent the motors.
+    pub sent: [i32; 2],
+    /// The encoders' mean speeds over the move (left, right).
+    pub encoders: [i32; 2],
+}
+
+/// The scenarios of the recorded trim inputs: healthy motors, a weak motor on either side
+/// from the start, one that weakens later, and one that barely turns (the ×5 cap).
+pub const TRIM_SCENARIOS: [&str; 5] = [
+    "none",
+    "motor:left=0.5",
+    "motor:right=0.3",
+    "motor:left=0.7@20",
+    "motor:right=0.05@random",
+];
+
+/// Records the wheel trim's inputs and outputs over `episodes` episodes per scenario of
+/// [`TRIM_SCENARIOS`] in the test maze (ξ detected, so the trim runs), driven by a rule that
+/// turns away from a near wall ahead, with straight moves at several speeds (the largest
+/// trimmed past the motor's range), arcs, turns on the spot, reversing and commands too
+/// small to learn from.
+pub fn trim_calls(episodes: u32) -> Vec<TrimCall> {
+    let sim = SimConfig::default();
+    let world = Arc::new(
+        sim.world
+            .build(&sim.maze, TEST_MAZE_SEED)
+            .expect("the test maze builds"),
+    );
+    let mut env = Env::new(sim).expect("the default configuration is valid");
+    env.set_world(world);
+    env.set_recorder(Some(Box::new(ftnav_sim::record::Recording::new(
+        false, true,
+    ))));
+    const RULE: [(i32, i32, f64); 7] = [
+        (30, 30, 4.0),
+        (50, 50, 2.0),
+        (10, 40, 2.0),
+        (20, 20, 4.0),
+        (3, 3, 1.0),
+        (-25, -25, 1.0),
+        (40, 15, 2.0),
+    ];
+    let mut calls = Vec::new();
+    for (n, name) in TRIM_SCENARIOS.iter().enumerate() {
+        let spec = FaultScenario::parse(name)
+            .expect("built-in scenarios parse")
+            .spec;
+        for e in 0..episodes {
+            let opts = ResetOptions {
+                faults: spec.clone(),
+                ..ResetOptions::from_seed(derive_seed(EVAL_SEED, &[n as u64, u64::from(e)]))
+            };
+            let mut obs = env
+                .reset_with(&opts)
+                .expect("the test maze has room to start");
+            for k in 0..120usize {
+                let (left, right, seconds) = if obs.ranges[1] < 0.15 {
+                    (-20, 20, 2.0)
+                } else {
+                    RULE[k % RULE.len()]
+                };
+                let s: Step = env.step_for(WheelCommand::new(left, right), seconds);
+                let sent = env
+                    .recording()
+                    .and_then(|r| r.moves())
+                    .and_then(|m| m.moves.last())
+                    .expect("the move log is recorded")
+                    .command;
+                calls.push(TrimCall {
+                    reset: k == 0,
+                    command: [left, right],
+                    sent,
+                    encoders: s.observation.encoders,
+                });
+                if s.done() {
+                    break;
+                }
+                obs = s.observation;
+            }
+        }
+    }
+    calls
+}

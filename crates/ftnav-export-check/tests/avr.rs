@@ -1,15 +1,16 @@
 //! The exported C on the mBot's microcontroller, for every shipped learned policy:
 //!
-//! - built with `avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror`, the policy
-//!   with a static state fits 30 KB of flash and 1.5 KB of static RAM (`avr-size`);
+//! - built with `avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror`, the policy,
+//!   the detector and the wheel trim with static states fit 30 KB of flash and 1.5 KB of
+//!   static RAM (`avr-size`);
 //! - a test firmware runs a few hundred recorded observations in simavr (ATmega328P at
 //!   16 MHz), prints the commands over the emulated UART, and they match the host build of
 //!   the same C; Timer1 counts the cycles of every call: a full policy step (one call of
 //!   the simple policy; perception, fusion and movement networks, four calls, of the
-//!   fault-tolerant one), with the online fault detector run on every reading, takes at
-//!   most 50 ms at 16 MHz on every recorded step;
+//!   fault-tolerant one), with the online fault detector run on every reading and the
+//!   wheel trim on every command, takes at most 50 ms at 16 MHz on every recorded step;
 //! - the online fault detector in simavr gives the simulator's ξ̂ on recorded reading
-//!   sequences;
+//!   sequences, and the wheel trim the simulator's commands on recorded moves;
 //! - the Arduino sketch compiles for the ATmega328P against a minimal stand-in of the
 //!   Arduino core (`tests/arduino-shim/`).
 //!
@@ -18,12 +19,12 @@
 
 use ftnav_export::{export, Target};
 use ftnav_export_check::avr::{
-    avr_flags, build, detector_firmware, simulate, simulate_detector, size, test_firmware,
-    FirmwareCall, F_CPU, SIZE_PROBE,
+    avr_flags, build, detector_firmware, simulate, simulate_detector, simulate_trim, size,
+    test_firmware, trim_firmware, FirmwareCall, F_CPU, SIZE_PROBE,
 };
 use ftnav_export_check::compile::{host_library, run, write_files};
 use ftnav_export_check::ffi::{CLibrary, CPolicyState};
-use ftnav_export_check::record::{detector_calls, record};
+use ftnav_export_check::record::{detector_calls, record, trim_calls};
 use ftnav_export_check::{in_ci, scratch_dir, shipped_policies, workspace_root};
 use ftnav_learn::policy::file::{Architecture, PolicyFile};
 use ftnav_sim::faults::FaultScenario;
@@ -37,8 +38,10 @@ const MAX_FLASH: u64 = 30 * 1024;
 const MAX_STATIC_RAM: u64 = 1536;
 /// Time bar of one full fault-tolerant policy step, cycles at 16 MHz (50 ms).
 const MAX_STEP_CYCLES: u64 = F_CPU / 20;
-/// Recorded calls per fault mask in the firmware (a multiple of 4: whole policy steps).
-const CALLS_PER_MASK: usize = 44;
+/// Recorded calls per fault mask in the firmware (a multiple of 4: whole policy steps; 224
+/// in all, 26 bytes each, fit the 32 KB of flash beside the policy, the detector and the
+/// wheel trim).
+const CALLS_PER_MASK: usize = 32;
 /// Tolerance of a boundary case between the AVR and host builds.
 const BOUNDARY: f32 = 1e-4;
 
@@ -289,6 +292,36 @@ fn the_emulated_atmega328p_detector_gives_the_simulators_xi_hat() {
     report(&format!(
         "avr detector: {} readings in simavr give the simulator's ξ̂; one update takes at most \
          {max} cycles = {:.3} ms at 16 MHz",
+        calls.len(),
+        1000.0 * max as f64 / F_CPU as f64
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_emulated_atmega328p_trim_sends_the_simulators_commands() {
+    if !tools() {
+        return;
+    }
+    let calls = trim_calls(3);
+    let trimmed = calls.iter().filter(|c| c.sent != c.command).count();
+    assert!(trimmed > 50, "{trimmed} moves trimmed");
+    let path = workspace_root().join("policies/simple.json");
+    let dir = scratch_dir("avr-trim");
+    exported(&path, Target::C, &dir);
+    let elf = build(&dir, &trim_firmware(&calls), "trim").unwrap_or_else(|e| panic!("{e}"));
+    let got = simulate_trim(&elf, 600).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(got.len(), calls.len(), "every move printed");
+    for (k, ((sent, _), c)) in got.iter().zip(&calls).enumerate() {
+        assert_eq!(
+            *sent, c.sent,
+            "move {k}: AVR command sent against the simulator's"
+        );
+    }
+    let max = got.iter().map(|g| g.1).max().unwrap();
+    report(&format!(
+        "avr trim: {} moves in simavr send the simulator's commands ({trimmed} trimmed); one \
+         move's trim takes at most {max} cycles = {:.3} ms at 16 MHz",
         calls.len(),
         1000.0 * max as f64 / F_CPU as f64
     ));

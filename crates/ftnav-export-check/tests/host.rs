@@ -8,14 +8,16 @@
 //! - closed loop: 1,001 evaluation episodes (143 per mask) driven by the C through FFI
 //!   must reproduce the Rust episodes (steps survived and distance) in at least 99 %;
 //! - the online fault detector: on recorded reading sequences (every way its flags rise
-//!   and fall) the generated C gives the simulator's ξ̂ at every reading.
+//!   and fall) the generated C gives the simulator's ξ̂ at every reading;
+//! - the wheel trim: on recorded moves (healthy, weak and failing motors) the generated C
+//!   sends the motors the simulator's command at every move.
 
 use ftnav_export::{export, Target};
 use ftnav_export_check::compile::{host_library, write_files};
 use ftnav_export_check::cpolicy::CPolicy;
-use ftnav_export_check::ffi::{CDetector, CLibrary, CPolicyState};
+use ftnav_export_check::ffi::{CDetector, CLibrary, CPolicyState, CTrim};
 use ftnav_export_check::record::{
-    detector_calls, record, test_env, DetectorCall, EVAL_SEED, TEST_MAZE_SEED,
+    detector_calls, record, test_env, trim_calls, DetectorCall, TrimCall, EVAL_SEED, TEST_MAZE_SEED,
 };
 use ftnav_export_check::{scratch_dir, shipped_policies, workspace_root};
 use ftnav_learn::eval::{evaluate, EvalProtocol, EvalWorld};
@@ -274,6 +276,76 @@ fn the_c_detector_gives_the_simulators_xi_hat_on_recorded_readings() {
         }
         report(&format!(
             "{}: the C detector gives the Rust ξ̂ at all {} readings",
+            path.display(),
+            calls.len()
+        ));
+    }
+}
+
+/// The Rust trim on the recorded moves: the command sent at every move, and the relative
+/// gain it was scaled by.
+fn rust_trim(calls: &[TrimCall]) -> Vec<([i32; 2], Option<i64>)> {
+    use ftnav_sim::robot::{WheelTrim, WheelTrimConfig};
+    let cfg = WheelTrimConfig::default();
+    let max = ftnav_sim::robot::RobotConfig::default().max_command;
+    let mut t = WheelTrim::default();
+    calls
+        .iter()
+        .map(|c| {
+            if c.reset {
+                t = WheelTrim::default();
+            }
+            let sent = t.command(&cfg, c.command, max);
+            let gain = t.relative_gain_permille();
+            t.learn(&cfg, sent, c.encoders);
+            (sent, gain)
+        })
+        .collect()
+}
+
+#[test]
+fn the_c_trim_sends_the_simulators_commands_on_recorded_moves() {
+    let calls = trim_calls(6);
+    assert!(calls.len() > 1000, "{} moves", calls.len());
+    // The recorded commands sent are what the Rust trim gives on the recorded moves.
+    let rust = rust_trim(&calls);
+    for (k, (c, r)) in calls.iter().zip(&rust).enumerate() {
+        assert_eq!(c.sent, r.0, "move {k}: the simulator's trim");
+    }
+    // The recording trims either wheel, at the motor's range and at the ×5 cap.
+    let trimmed = |wheel: usize| {
+        calls
+            .iter()
+            .filter(move |c| c.sent[wheel] != c.command[wheel])
+    };
+    assert!(trimmed(0).count() > 50 && trimmed(1).count() > 50);
+    assert!(calls
+        .iter()
+        .any(|c| c.sent[0] == 50 && c.sent[1] < c.command[1]));
+    let capped = calls
+        .iter()
+        .zip(&rust)
+        .filter(|(c, r)| c.sent != c.command && r.1.is_some_and(|g| g >= 5000))
+        .count();
+    assert!(capped > 10, "{capped} moves at the ×5 cap");
+    for path in shipped_policies() {
+        let file = PolicyFile::load(&path).unwrap();
+        let files = export(&file, &path.display().to_string(), Target::C).unwrap();
+        let dir = scratch_dir("trim");
+        write_files(&dir, &files).unwrap();
+        let lib = host_library(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let mut c = CTrim::load(&lib).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        for (k, (call, want)) in calls.iter().zip(&rust).enumerate() {
+            if call.reset {
+                c.reset_state();
+            }
+            let sent = c.command(call.command[0] as i16, call.command[1] as i16);
+            c.learn(sent, call.encoders.map(|e| e as i16));
+            assert_eq!(sent.map(i32::from), want.0, "{}: move {k}", path.display());
+        }
+        report(&format!(
+            "{}: the C trim sends the simulator's command at all {} moves",
             path.display(),
             calls.len()
         ));

@@ -8,7 +8,7 @@
 // physical robot. Check the wiring and calibrate the constants below before trusting it.
 //
 // Loop: read the three ranges and the compass, call ftnav_step(), drive the wheels with
-// its command for cmd.hold_ms, repeat. The fault-tolerant policy makes three 1 s
+// its command (through the wheel trim, ftnav_trim_command) for cmd.hold_ms, repeat. The fault-tolerant policy makes three 1 s
 // perception moves and one 4 s movement per 7 s policy step, and after every
 // FTNAV_SELF_TEST_PERIOD steps the self-test (a quarter turn on the spot to the left and
 // back, about 4.4 s, read after each turn, which lets the fault detector compare the
@@ -61,6 +61,17 @@ const float PWM_PER_UNIT = 1.0f;
 const uint8_t PWM_OFFSET = 30;
 
 // ---------------------------------------------------------------------------------------
+// Wheel speeds and the wheel trim. ftnav's robot measures each wheel's mean speed over a
+// move (its encoders, in motor units); the wheel trim (ftnav_trim_command and
+// ftnav_trim_learn in ftnav_policy.c, the simulator's integer rules) learns from them how
+// strong each motor is and scales up a weak wheel's command so that straight commands
+// drive straight. The mBot's motors have no encoders: measure_wheel_speeds() below then
+// reports the command sent, the trim learns that both motors are alike and changes
+// nothing, and the policy sees what ftnav's encoders report for healthy motors. With
+// encoder motors, return the measured mean speeds there (motor units: m/s divided by
+// FTNAV_SPEED_PER_UNIT) and the trim corrects a weak motor as in the simulator.
+
+// ---------------------------------------------------------------------------------------
 // Ultrasonic timing and faulty sensors. A reading without an echo within ECHO_TIMEOUT_US
 // (4 m there and back at 343 m/s: 23.3 ms) reads FTNAV_MAX_RANGE_M, as a dead sensor does
 // in ftnav. Which sensors to trust (xi) comes from ftnav's online fault detector, compiled
@@ -89,6 +100,9 @@ static ftnav_state policy;
 static ftnav_observation observation;
 static ftnav_command command;
 static ftnav_detector detector;
+static ftnav_trim trim;
+static int16_t sent[2];   // the command the motors were last driven with (after the trim)
+static int16_t speeds[2]; // the wheels' mean speeds over the last move, motor units
 static ftnav_snapshot last_snapshot; // the latest reading, as the detector took it
 static unsigned long held_ms;
 static unsigned long started_ms;
@@ -135,10 +149,18 @@ static float compass_heading_rad()
     return COMPASS_OFFSET_RAD + COMPASS_SIGN * (float)atan2((double)v[2], (double)v[0]);
 }
 
-// Reads the three sensors and the compass into `observation`; the encoder speeds are the
-// last command (the mBot's motors have no encoders; ftnav's encoders report the mean
-// speed of the last move, which lags the command by the motor's ~0.15 s time constant).
-// After a self-test's turn back, `before` and `turned` are its first two snapshots.
+// The wheels' mean speeds over the move just made, motor units (see "Wheel speeds" above).
+// Without encoders: the command sent (ftnav's encoders would lag it by the motor's ~0.15 s
+// time constant at the start of a move).
+static void measure_wheel_speeds(int16_t out[2])
+{
+    out[0] = sent[0];
+    out[1] = sent[1];
+}
+
+// Reads the three sensors and the compass into `observation`, with the wheel speeds of
+// the last move. After a self-test's turn back, `before` and `turned` are its first two
+// snapshots.
 static void measure(const ftnav_snapshot *before, const ftnav_snapshot *turned)
 {
     const uint8_t pins[3] = {RIGHT_SENSOR_PIN, FRONT_SENSOR_PIN, LEFT_SENSOR_PIN};
@@ -155,8 +177,8 @@ static void measure(const ftnav_snapshot *before, const ftnav_snapshot *turned)
         delay(SENSOR_GAP_MS);
     }
     float heading = compass_heading_rad();
-    ftnav_detector_update(&detector, readings_mm, command.left, command.right,
-                          (uint32_t)held_ms, trusted);
+    ftnav_detector_update(&detector, readings_mm, sent[0], sent[1], (uint32_t)held_ms,
+                          trusted);
     ftnav_snapshot now;
     for (uint8_t i = 0; i < 3; ++i) {
         now.readings_mm[i] = readings_mm[i];
@@ -171,8 +193,8 @@ static void measure(const ftnav_snapshot *before, const ftnav_snapshot *turned)
         observation.ranges_m[i] = trusted[i] ? ranges[i] : FTNAV_MAX_RANGE_M;
     }
     observation.compass = heading;
-    observation.encoders[0] = (float)command.left;
-    observation.encoders[1] = (float)command.right;
+    observation.encoders[0] = (float)speeds[0];
+    observation.encoders[1] = (float)speeds[1];
 }
 
 static void drive_wheel(uint8_t pwm_pin, uint8_t dir_pin, bool reversed, int16_t units)
@@ -208,24 +230,27 @@ void setup()
     delay(START_DELAY_MS);
     ftnav_reset(&policy);
     ftnav_detector_reset(&detector);
-    command.left = 0;
-    command.right = 0;
+    ftnav_trim_reset(&trim);
+    sent[0] = sent[1] = 0;
+    speeds[0] = speeds[1] = 0;
     held_ms = 0;
     policy_steps = 0;
     measure(0, 0);
     started_ms = millis();
 }
 
-// Drives (left, right) for ms milliseconds; held_ms is how long it really was.
+// Drives (left, right) through the wheel trim for ms milliseconds; held_ms is how long it
+// really was. The trim then learns from the move.
 static void hold(int16_t left, int16_t right, unsigned long ms)
 {
-    command.left = left;
-    command.right = right;
-    drive(left, right);
+    ftnav_trim_command(&trim, left, right, sent);
+    drive(sent[0], sent[1]);
     unsigned long since = millis();
     while (millis() - since < ms) {
     }
     held_ms = millis() - since;
+    measure_wheel_speeds(speeds);
+    ftnav_trim_learn(&trim, sent, speeds);
 }
 
 // The self-test: a quarter turn on the spot to the left and back, a reading after each.

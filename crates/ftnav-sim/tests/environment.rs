@@ -1,6 +1,7 @@
 //! Integration tests of the environment contract: determinism, the reward of SPEC §5,
 //! episode ends, perception moves, faults and configuration errors.
 
+use ftnav_sim::detect::XiMode;
 use ftnav_sim::env::{Env, ResetOptions, SimConfig, Step};
 use ftnav_sim::faults::FaultSpec;
 use ftnav_sim::robot::WheelCommand;
@@ -219,9 +220,10 @@ fn a_weak_motor_shows_in_the_encoders() {
 fn the_wheel_trim_drives_a_weak_motor_straight() {
     // Heading change over the sixth 4 s step of (20, 20) with the left motor at half (the
     // trim acts once each wheel has been sent 100 units: five such steps).
-    let turn = |trim: bool| {
+    let turn = |trim: Option<bool>, xi: XiMode| {
         let mut cfg = quiet_config();
         cfg.robot.wheel_trim.enabled = trim;
+        cfg.detection.xi = xi;
         let mut env = Env::new(cfg).unwrap();
         env.set_world(open_box());
         start(
@@ -239,8 +241,11 @@ fn the_wheel_trim_drives_a_weak_motor_straight() {
             s.observation.encoders,
         )
     };
-    let (open_loop, enc_open) = turn(false);
-    let (trimmed, enc_trimmed) = turn(true);
+    let (open_loop, enc_open) = turn(Some(false), XiMode::Detected);
+    let (trimmed, enc_trimmed) = turn(Some(true), XiMode::Oracle);
+    // Unset, the trim runs with the robot's own fault handling (ξ detected) only.
+    assert_eq!(turn(None, XiMode::Oracle), (open_loop, enc_open));
+    assert_eq!(turn(None, XiMode::Detected), (trimmed, enc_trimmed));
     // Open loop: the wheels run at 10 and 20 units, 0.1 rad/s, 0.33 rad in 4 s.
     assert_eq!(enc_open, [10, 20]);
     assert!(open_loop > 0.3, "open loop turned {open_loop} rad");

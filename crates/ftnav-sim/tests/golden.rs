@@ -21,8 +21,8 @@ fn the_reference_episode_ends_at_the_same_pose_bit_for_bit() {
     assert_eq!(s.episode_return.to_bits(), GOLDEN_RETURN);
 }
 
-/// A faulty episode in the test maze: the front sensor dead and the left motor weak, both
-/// from step 10, under a rule that turns away from walls ahead (until the sensor dies).
+/// A faulty episode in the test maze (ξ detected, so the wheel trim runs): the front sensor
+/// dead and the left motor weak, both from step 10, under a rule that turns away from walls ahead (until the sensor dies).
 #[test]
 fn a_faulty_episode_in_the_test_maze_ends_the_same() {
     let mut env = reference_env();
@@ -57,5 +57,6 @@ const GOLDEN_DISTANCE: u64 = 0x3fdefbc663896244;
 const GOLDEN_RETURN: u64 = 0;
 /// The faulty episode: it survives the sensor's death at step 10 for three steps.
 const GOLDEN_FAULTY_STEPS: (u32, bool) = (13, true);
-/// x, y, θ of its last pose.
-const GOLDEN_FAULTY_POSE: [u64; 3] = [0x3ff3b7e258bf2426, 0x40023675a4c921db, 0xc007657a4509e1cf];
+/// x, y, θ of its last pose (the wheel trim, on with ξ detected, corrects the weak motor
+/// in its last steps).
+const GOLDEN_FAULTY_POSE: [u64; 3] = [0x3ff3b7e49a1957e2, 0x40023680b95e5e67, 0xc0076f43d312b625];

@@ -164,6 +164,7 @@ fn declarations(h: &mut String, p: &PolicySummary) {
          }} ftnav_command;\n\
          \n\
          {detector}\
+         {trim}\
          /** Everything the policy remembers between calls; owned by the caller. */\n\
          {state}\
          \n\
@@ -187,5 +188,6 @@ fn declarations(h: &mut String, p: &PolicySummary) {
                 ..ftnav_sim::robot::RobotConfig::default()
             },
         ),
+        trim = super::trim::header_part(&ftnav_sim::robot::WheelTrimConfig::default()),
     );
 }

@@ -17,6 +17,7 @@
 //! | `header.rs` | the text of `ftnav_policy.h` |
 //! | `common.rs` | the C helpers both architectures share (dense layers, rounding, the tanh table) |
 //! | `detector.rs` | the online fault detector of `ftnav_sim::detect` in C (both architectures) |
+//! | `trim.rs` | the wheel trim of `ftnav_sim::robot::trim` in C (both architectures) |
 //! | `simple.rs` | the simple policy's `ftnav_step` |
 //! | `fault_tolerant.rs` | the folded fusion layer and the fault-tolerant policy's state machine |
 
@@ -26,6 +27,7 @@ mod fault_tolerant;
 mod header;
 mod layers;
 mod simple;
+mod trim;
 
 use crate::policy::PolicySummary;
 use fault_tolerant::{fault_tolerant_step, fusion_arrays};
@@ -62,6 +64,7 @@ pub fn source(p: &PolicySummary) -> String {
         Architecture::FaultTolerant => fault_tolerant_step(&mut s, &nets),
     }
     s.push_str(detector::SOURCE);
+    s.push_str(trim::SOURCE);
     s
 }
 

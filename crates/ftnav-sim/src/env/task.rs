@@ -403,13 +403,16 @@ impl Env {
         // The reward counts the policy's command; the motors, the detector and the record
         // get the one the wheel trim sends (the same while it is off).
         let trim = self.cfg.robot.wheel_trim;
-        let [left, right] =
-            self.ep
-                .trim
-                .send(&trim, [cmd.left, cmd.right], self.cfg.robot.max_command);
+        let trim_on = trim.is_on(self.cfg.detection.xi == XiMode::Detected);
+        let [left, right] = self.ep.trim.send(
+            &trim,
+            trim_on,
+            [cmd.left, cmd.right],
+            self.cfg.robot.max_command,
+        );
         let sent = WheelCommand::new(left, right);
         let moved = self.advance(sent, seconds);
-        if trim.enabled {
+        if trim_on {
             self.ep
                 .trim
                 .learn(&trim, [sent.left, sent.right], moved.encoders);

@@ -1,5 +1,8 @@
-//! The wheel trim ([`WheelTrimConfig`], off by default): a wheel-speed correction beneath
-//! the policy that keeps a weak motor from turning every straight command into a circle.
+//! The wheel trim ([`WheelTrimConfig`]): a wheel-speed correction beneath the policy that
+//! keeps a weak motor from turning every straight command into a circle. Part of the
+//! robot's own fault handling, it runs by default exactly when the detector does (ξ
+//! `detected`, [`WheelTrimConfig::is_on`]), so the paper's protocol (ξ told) keeps the
+//! paper's open-loop motors.
 //!
 //! The robot learns each wheel's gain from what it has: the commands it sent and the mean
 //! wheel speeds its encoders measured over each move. The sums of both over the episode's
@@ -26,9 +29,11 @@ pub const TRIM_MAX_GAIN: i64 = 5;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WheelTrimConfig {
-    /// Whether the robot trims its wheel commands. Default `false`: the paper's robot
-    /// drives its motors open loop, and the shipped policies were trained so.
-    pub enabled: bool,
+    /// Whether the robot trims its wheel commands. Unset (the default): exactly when ξ is
+    /// `detected`, with the rest of the robot's own fault handling (the detector and the
+    /// self-test); under `oracle` the motors run open loop, as the paper's robot's did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<bool>,
     /// Command sum (both wheels, motor units) at which the sums are halved. Default 2,000
     /// (about 25 s of cruising at 20 units per wheel).
     pub window: i64,
@@ -43,7 +48,7 @@ pub struct WheelTrimConfig {
 impl Default for WheelTrimConfig {
     fn default() -> Self {
         WheelTrimConfig {
-            enabled: false,
+            enabled: None,
             window: 2000,
             dead_band_permille: 100,
             min_command: 5,
@@ -52,6 +57,12 @@ impl Default for WheelTrimConfig {
 }
 
 impl WheelTrimConfig {
+    /// Whether the trim runs: [`WheelTrimConfig::enabled`] when set, else
+    /// `robot_handles_faults` (ξ is `detected`: the robot runs its own fault handling).
+    pub fn is_on(&self, robot_handles_faults: bool) -> bool {
+        self.enabled.unwrap_or(robot_handles_faults)
+    }
+
     /// Checks every field; the error names the field and the allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_int("window", self.window, 2 * TRIM_MIN_SAMPLES, 1_000_000)?;
@@ -102,9 +113,16 @@ impl WheelTrim {
     }
 
     /// The move the robot makes for `cmd` (left, right; within `±max_command`): `cmd`
-    /// itself while the trim is off, else [`WheelTrim::command`]'s.
-    pub fn send(&self, cfg: &WheelTrimConfig, cmd: [i32; 2], max_command: i32) -> [i32; 2] {
-        if cfg.enabled {
+    /// itself while the trim is off (`on` false, [`WheelTrimConfig::is_on`]), else
+    /// [`WheelTrim::command`]'s.
+    pub fn send(
+        &self,
+        cfg: &WheelTrimConfig,
+        on: bool,
+        cmd: [i32; 2],
+        max_command: i32,
+    ) -> [i32; 2] {
+        if on {
             self.command(cfg, cmd, max_command)
         } else {
             cmd
