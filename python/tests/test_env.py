@@ -187,13 +187,14 @@ def test_vector_episode_length():
 
 
 def test_the_wheel_trim_in_a_dict_config_straightens_a_weak_motor():
-    """``config={"robot": {"wheel_trim": {"enabled": True}}}`` reaches the simulator: with the
+    """``config={"robot": {"wheel_trim": {"enabled": ...}}}`` reaches the simulator: with the
     left motor at half strength the encoders of a straight command (0.4 → 20 units each)
     show the left wheel at half the right's speed open loop, and at about the right's once
-    the trim has learnt the motors (the observation's last two values)."""
+    the trim has learnt the motors (the observation's last two values). Unset, the trim
+    runs with the detector (``xi="detected"``, the default) and not under ``xi="oracle"``."""
 
-    def wheel_ratio(config):
-        env = ftnav.MazeEnv(fault="motor:left=0.5", maze_seed=2019, config=config)
+    def wheel_ratio(config, xi="detected"):
+        env = ftnav.MazeEnv(fault="motor:left=0.5", maze_seed=2019, config=config, xi=xi)
         env.reset(seed=3)
         for _ in range(6):
             obs, _, terminated, truncated, _ = env.step(np.array([0.4, 0.4]))
@@ -201,5 +202,8 @@ def test_the_wheel_trim_in_a_dict_config_straightens_a_weak_motor():
         env.close()
         return obs[6] / obs[7]
 
-    assert wheel_ratio(None) == pytest.approx(0.5, abs=0.06)
-    assert wheel_ratio({"robot": {"wheel_trim": {"enabled": True}}}) == pytest.approx(1.0, abs=0.06)
+    assert wheel_ratio({"robot": {"wheel_trim": {"enabled": False}}}) == pytest.approx(0.5, abs=0.06)
+    assert wheel_ratio(None, xi="oracle") == pytest.approx(0.5, abs=0.06)
+    assert wheel_ratio(None) == pytest.approx(1.0, abs=0.06)
+    on = {"robot": {"wheel_trim": {"enabled": True}}}
+    assert wheel_ratio(on, xi="oracle") == pytest.approx(1.0, abs=0.06)

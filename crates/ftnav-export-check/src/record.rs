@@ -229,7 +229,7 @@ pub const DETECTOR_SCENARIOS: [&str; 9] = [
     "freeze:right@5",
     "dropout:front=0.5",
     "intermittent:left=0.5+noise:front=0.2",
-    "bias:front=0.3@0..30",
+    "bias:front=0.3@0..12",
     "drift:left=0.03",
 ];
 

@@ -30,7 +30,7 @@ use std::str::FromStr;
 const SIMPLE_TUNING_GENERATIONS: u64 = 100;
 
 /// Generations of the `ftnav` preset's tuning of the fault-tolerant clone.
-const FAULT_TOLERANT_TUNING_GENERATIONS: u64 = 150;
+const FAULT_TOLERANT_TUNING_GENERATIONS: u64 = 200;
 /// Passes of the `ftnav` preset's cloning of the demonstrator into the fault-tolerant
 /// network.
 const FAULT_TOLERANT_CLONING_EPOCHS: u32 = 45;

@@ -36,10 +36,13 @@ pub(super) fn header_part(
          * for FTNAV_SELF_TEST_TURN_MS and read, then back, (+SPEED, -SPEED), for\n\
          * FTNAV_SELF_TEST_BACK_MS and read; pass each reading to ftnav_detector_update() as\n\
          * usual and then the three snapshots to ftnav_detector_cross_check(). A quarter turn\n\
-         * puts each sensor where its neighbour looked: a sensor that reads at least\n\
-         * FTNAV_DET_CROSS_MARGIN_MM longer than the others looking its way, in\n\
-         * FTNAV_DET_CROSS_FLAG_PAIRS comparisons in a row, is not trusted (a turn the compass\n\
-         * measures more than FTNAV_DET_TURN_TOL_MRAD off a quarter is not compared).\n\
+         * puts each sensor where its neighbour looked: a self-test in which a sensor reads at\n\
+         * least FTNAV_DET_CROSS_MARGIN_MM longer than the others looking its way, in every\n\
+         * comparison, adds their number to an evidence score (capped at\n\
+         * FTNAV_DET_CROSS_SCORE_CAP), one in which it does not takes their number off; the\n\
+         * sensor is not trusted from FTNAV_DET_CROSS_FLAG_PAIRS until the score is back to 0\n\
+         * (a turn the compass measures more than FTNAV_DET_TURN_TOL_MRAD off a quarter is not\n\
+         * compared).\n\
          */\n\
          #define FTNAV_DET_MAX_MM {max_mm}UL\n\
          #define FTNAV_DET_NO_ECHO_GAIN {gain}u\n\
@@ -52,13 +55,14 @@ pub(super) fn header_part(
          #define FTNAV_DET_CROSS_MARGIN_MM {margin}L\n\
          #define FTNAV_DET_TURN_TOL_MRAD {turn_tol}\n\
          #define FTNAV_DET_CROSS_FLAG_PAIRS {flag_pairs}u\n\
+         #define FTNAV_DET_CROSS_SCORE_CAP {score_cap}u\n\
          {self_test}         \n\
          /** What the detector keeps of one sensor. */\n\
          typedef struct {{\n\
          \x20   uint32_t last_mm;    /* previous reading below the maximum */\n\
          \x20   uint16_t score;      /* no-echo evidence */\n\
          \x20   uint16_t streak;     /* repeats after motion */\n\
-         \x20   uint16_t long_pairs; /* self-test comparisons in a row that read long */\n\
+         \x20   uint16_t long_pairs; /* self-test evidence of reading long */\n\
          \x20   uint8_t has_last;    /* last_mm is set */\n\
          \x20   uint8_t no_echo;     /* the no-echo flag */\n\
          \x20   uint8_t reads_long;  /* the self-test's flag */\n\
@@ -96,6 +100,7 @@ pub(super) fn header_part(
         margin = p.cross_margin_mm,
         turn_tol = p.turn_tolerance_mrad,
         flag_pairs = p.cross_flag_pairs,
+        score_cap = p.cross_score_cap,
         self_test = self_test_defines(test, robot),
         cross_check = CROSS_CHECK_DECLARATIONS,
     );
@@ -252,11 +257,16 @@ void ftnav_detector_cross_check(ftnav_detector *d, const ftnav_snapshot *before,
                                         && !(i != 1 && front_short));
             if (is_long) {
                 uint32_t n = (uint32_t)t->long_pairs + count[i].pairs;
-                t->long_pairs = (uint16_t)(n > 0xffffu ? 0xffffu : n);
+                t->long_pairs = (uint16_t)(n > FTNAV_DET_CROSS_SCORE_CAP ? FTNAV_DET_CROSS_SCORE_CAP : n);
             } else {
-                t->long_pairs = 0;
+                t->long_pairs = (uint16_t)(t->long_pairs > count[i].pairs
+                                           ? t->long_pairs - count[i].pairs : 0);
             }
-            t->reads_long = (uint8_t)(t->long_pairs >= FTNAV_DET_CROSS_FLAG_PAIRS);
+            if (t->long_pairs >= FTNAV_DET_CROSS_FLAG_PAIRS) {
+                t->reads_long = 1;
+            } else if (t->long_pairs == 0) {
+                t->reads_long = 0;
+            }
         }
         trusted[i] = (uint8_t)!ftnav_distrusted(t);
     }
