@@ -215,12 +215,13 @@ impl Preset {
                  a collision costs only the rewards it forfeits and driving fast is paid only \
                  through earlier coverage, so training from the origin settles on a slow \
                  style). Fault-tolerant policy: SPEC's reward, with the online fault \
-                 detector and the robot's self-test in the loop (ξ detected, as it runs), \
+                 detector, the robot's self-test and its wheel trim in the loop (ξ \
+                 detected, as it runs), \
                  but the search starts from a \
                  hand-written demonstrator (with the front trusted it cruises ahead and \
                  turns at walls; without it, it turns so that a side sensor looks where it \
                  is about to drive) cloned into the network by supervised learning, and \
-                 CMA-ES tunes it for 150 generations with the fine-tuning step size and 32 \
+                 CMA-ES tunes it for 200 generations with the fine-tuning step size and 32 \
                  episodes per candidate on the seven masks (the three with two sensors dead \
                  weighted 3) and on real sensor faults of the front sensor from a random \
                  step (dead, stuck at 1 m, dropout 0.4, noise 0.15, bias −0.2) and a weak \

@@ -68,7 +68,7 @@ fn the_shipped_fault_tolerant_policy_survives_the_dead_front_sensor_as_it_did() 
 /// `policies/simple.json` (the reactive clone, tuned), no faults: 16 of 20 survive, 1076
 /// steps, 176.2 m in all.
 const GOLDEN_SIMPLE_NONE: (usize, u64, u64) = (16, 1076, 0x406605738e305472);
-/// `policies/fault-tolerant.json` (the imitation start, tuned with the detector and its
-/// self-test in the loop), front sensor dead and found by the detector: 15 of 20 survive,
-/// 1081 steps, 95.8 m.
-const GOLDEN_FT_FRONT: (usize, u64, u64) = (15, 1081, 0x4057f4df88887037);
+/// `policies/fault-tolerant.json` (the imitation start, tuned with the detector, its
+/// self-test and the wheel trim in the loop), front sensor dead and found by the detector:
+/// 14 of 20 survive, 1041 steps, 84.2 m.
+const GOLDEN_FT_FRONT: (usize, u64, u64) = (14, 1041, 0x40550f3e772de547);
