@@ -95,7 +95,8 @@ const FIRMWARE_INCLUDES: &str = r#"#include <avr/interrupt.h>
 
 "#;
 
-/// Both test firmwares after their records' table: Timer1's cycle count and the UART.
+/// Every test firmware after its records' table: Timer1's cycle count, the UART, start and
+/// end.
 const FIRMWARE_RUNTIME: &str = r#"};
 
 static volatile uint16_t overflows;
@@ -134,6 +135,34 @@ static void put_num(long v)
     put(' ');
     put_str(buf);
 }
+
+/* Starts the UART (double speed, UBRR 16: 115,200 baud at 16 MHz) and Timer1 at clk/1;
+   returns the cycles a cycles() call costs, to take off every measurement. */
+static uint32_t start_runtime(void)
+{
+    uint32_t t0;
+    UCSR0A = _BV(U2X0);
+    UBRR0 = 16;
+    UCSR0B = _BV(TXEN0);
+    TCCR1A = 0;
+    TCCR1B = _BV(CS10);
+    TIMSK1 = _BV(TOIE1);
+    sei();
+    t0 = cycles();
+    return cycles() - t0;
+}
+
+/* Prints the end mark, waits for the UART to drain and sleeps with interrupts off, which
+   ends the simulation. */
+static void finish(void)
+{
+    put_str("E\n");
+    while (!(UCSR0A & _BV(TXC0))) {
+    }
+    cli();
+    sleep_enable();
+    sleep_cpu();
+}
 "#;
 
 /// The policy firmware's record type, up to its table.
@@ -171,19 +200,11 @@ int main(void)
     int16_t held_left = 0, held_right = 0;
     uint32_t held_ms = 0;
     uint16_t i;
-    uint32_t overhead, t0;
+    uint32_t overhead;
     char *p;
     /* Paint the free RAM below the stack to find the stack's peak afterwards. */
     for (p = &__heap_start; p < (char *)SP - 64; ++p) *p = (char)0xa5;
-    UCSR0A = _BV(U2X0);
-    UBRR0 = 16;
-    UCSR0B = _BV(TXEN0);
-    TCCR1A = 0;
-    TCCR1B = _BV(CS10);
-    TIMSK1 = _BV(TOIE1);
-    sei();
-    t0 = cycles();
-    overhead = cycles() - t0;
+    overhead = start_runtime();
     for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
         record r;
         ftnav_observation obs;
@@ -244,12 +265,8 @@ int main(void)
     (void)trusted_sink;
     put('S');
     put_num((long)((char *)RAMEND - p + 1));
-    put_str("\nE\n");
-    while (!(UCSR0A & _BV(TXC0))) {
-    }
-    cli();
-    sleep_enable();
-    sleep_cpu();
+    put('\n');
+    finish();
     return 0;
 }
 "#;
@@ -315,16 +332,8 @@ int main(void)
     static ftnav_detector detector;
     static ftnav_snapshot snaps[3];
     uint16_t i;
-    uint32_t overhead, t0;
-    UCSR0A = _BV(U2X0);
-    UBRR0 = 16;
-    UCSR0B = _BV(TXEN0);
-    TCCR1A = 0;
-    TCCR1B = _BV(CS10);
-    TIMSK1 = _BV(TOIE1);
-    sei();
-    t0 = cycles();
-    overhead = cycles() - t0;
+    uint32_t overhead;
+    overhead = start_runtime();
     ftnav_detector_reset(&detector);
     for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
         record r;
@@ -346,13 +355,7 @@ int main(void)
         put_num((long)spent);
         put('\n');
     }
-    put('E');
-    put('\n');
-    while (!(UCSR0A & _BV(TXC0))) {
-    }
-    cli();
-    sleep_enable();
-    sleep_cpu();
+    finish();
     return 0;
 }
 "#;
@@ -389,16 +392,8 @@ int main(void)
 {
     static ftnav_trim trim;
     uint16_t i;
-    uint32_t overhead, t0;
-    UCSR0A = _BV(U2X0);
-    UBRR0 = 16;
-    UCSR0B = _BV(TXEN0);
-    TCCR1A = 0;
-    TCCR1B = _BV(CS10);
-    TIMSK1 = _BV(TOIE1);
-    sei();
-    t0 = cycles();
-    overhead = cycles() - t0;
+    uint32_t overhead;
+    overhead = start_runtime();
     ftnav_trim_reset(&trim);
     for (i = 0; i < sizeof RECORDS / sizeof RECORDS[0]; ++i) {
         record r;
@@ -417,13 +412,7 @@ int main(void)
         put_num((long)spent);
         put('\n');
     }
-    put('E');
-    put('\n');
-    while (!(UCSR0A & _BV(TXC0))) {
-    }
-    cli();
-    sleep_enable();
-    sleep_cpu();
+    finish();
     return 0;
 }
 "#;
@@ -431,33 +420,31 @@ int main(void)
 /// Runs the wheel-trim firmware in simavr; returns the command sent and the cycles of
 /// every move.
 pub fn simulate_trim(elf: &Path, timeout_s: u32) -> Result<Vec<([i32; 2], u64)>, String> {
-    let (text, code) = run_simavr(elf, timeout_s)?;
-    let mut rows = Vec::new();
-    let mut complete = false;
-    for line in strip_ansi(&text).lines() {
-        let f: Vec<&str> = line
-            .trim()
-            .trim_end_matches('.')
-            .split_whitespace()
-            .collect();
-        match f.first() {
-            Some(&"T") if f.len() == 5 => {
-                let num = |i: usize| f[i].parse::<i64>().map_err(|_| format!("bad line {line}"));
-                rows.push(([num(2)? as i32, num(3)? as i32], num(4)? as u64));
-            }
-            Some(&"E") => complete = true,
-            _ => {}
-        }
-    }
-    if complete {
-        Ok(rows)
-    } else {
-        Err(incomplete(&text, code))
-    }
+    Ok(tagged_rows(elf, timeout_s, "T", 5)?
+        .iter()
+        .map(|f| ([f[2] as i32, f[3] as i32], f[4] as u64))
+        .collect())
 }
 
 /// Runs the detector firmware in simavr; returns ξ̂ bits and cycles of every update.
 pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, String> {
+    tagged_rows(elf, timeout_s, "D", 4)?
+        .iter()
+        .map(|f| {
+            let bits = u8::try_from(f[2]).map_err(|_| format!("bad ξ̂ bits {}", f[2]))?;
+            Ok((bits, f[3] as u64))
+        })
+        .collect()
+}
+
+/// Runs a firmware in simavr and returns the numbers of its lines `TAG n1 n2 …` of `fields`
+/// fields (the tag's place a 0), once it has printed its end mark `E`.
+fn tagged_rows(
+    elf: &Path,
+    timeout_s: u32,
+    tag: &str,
+    fields: usize,
+) -> Result<Vec<Vec<i64>>, String> {
     let (text, code) = run_simavr(elf, timeout_s)?;
     let mut rows = Vec::new();
     let mut complete = false;
@@ -468,10 +455,12 @@ pub fn simulate_detector(elf: &Path, timeout_s: u32) -> Result<Vec<(u8, u64)>, S
             .split_whitespace()
             .collect();
         match f.first() {
-            Some(&"D") if f.len() == 4 => {
-                let bits = f[2].parse().map_err(|_| format!("bad line {line}"))?;
-                let cycles = f[3].parse().map_err(|_| format!("bad line {line}"))?;
-                rows.push((bits, cycles));
+            Some(&t) if t == tag && f.len() == fields => {
+                let mut row = vec![0];
+                for v in &f[1..] {
+                    row.push(v.parse().map_err(|_| format!("bad line {line}"))?);
+                }
+                rows.push(row);
             }
             Some(&"E") => complete = true,
             _ => {}

@@ -51,7 +51,11 @@ pub fn c_observation(obs: &Observation, max_range: f64) -> CObservation {
 
 /// An environment on the test maze for `policy`.
 pub fn test_env(policy: &dyn Policy) -> Env {
-    let sim = ftnav_learn::eval::config_for(policy, &SimConfig::default());
+    env_in_test_maze(ftnav_learn::eval::config_for(policy, &SimConfig::default()))
+}
+
+/// An environment of `sim` in the test maze.
+fn env_in_test_maze(sim: SimConfig) -> Env {
     let world = sim
         .world
         .build(&sim.maze, TEST_MAZE_SEED)
@@ -187,6 +191,22 @@ fn record_fault_tolerant(
     }
 }
 
+/// The default simulator in the test maze (ξ detected: the detector, the self-test and
+/// the wheel trim run), for the recordings of the detector's and the trim's inputs.
+fn default_test_env() -> Env {
+    env_in_test_maze(SimConfig::default())
+}
+
+/// Reset options of episode `episode` of built-in scenario `name` (number `n` of its list).
+fn recording_options(name: &str, n: usize, episode: u32) -> ResetOptions {
+    ResetOptions {
+        faults: FaultScenario::parse(name)
+            .expect("built-in scenarios parse")
+            .spec,
+        ..ResetOptions::from_seed(derive_seed(EVAL_SEED, &[n as u64, u64::from(episode)]))
+    }
+}
+
 /// One reading as the online fault detector takes it, and the ξ̂ the simulator's detector
 /// gave at that reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -238,24 +258,11 @@ pub const DETECTOR_SCENARIOS: [&str; 9] = [
 /// wall ahead, with moves of 1 s and 4 s, turns on the spot and pauses (no motion), and
 /// the self-test whenever it is due.
 pub fn detector_calls(episodes: u32) -> Vec<DetectorCall> {
-    let sim = SimConfig::default();
-    let world = Arc::new(
-        sim.world
-            .build(&sim.maze, TEST_MAZE_SEED)
-            .expect("the test maze builds"),
-    );
-    let mut env = Env::new(sim).expect("the default configuration is valid");
-    env.set_world(world);
+    let mut env = default_test_env();
     let mut calls = Vec::new();
     for (n, name) in DETECTOR_SCENARIOS.iter().enumerate() {
-        let spec = FaultScenario::parse(name)
-            .expect("built-in scenarios parse")
-            .spec;
         for e in 0..episodes {
-            let opts = ResetOptions {
-                faults: spec.clone(),
-                ..ResetOptions::from_seed(derive_seed(EVAL_SEED, &[n as u64, u64::from(e)]))
-            };
+            let opts = recording_options(name, n, e);
             let first = env
                 .reset_with(&opts)
                 .expect("the test maze has room to start");
@@ -337,14 +344,7 @@ pub const TRIM_SCENARIOS: [&str; 5] = [
 /// trimmed past the motor's range), arcs, turns on the spot, reversing and commands too
 /// small to learn from.
 pub fn trim_calls(episodes: u32) -> Vec<TrimCall> {
-    let sim = SimConfig::default();
-    let world = Arc::new(
-        sim.world
-            .build(&sim.maze, TEST_MAZE_SEED)
-            .expect("the test maze builds"),
-    );
-    let mut env = Env::new(sim).expect("the default configuration is valid");
-    env.set_world(world);
+    let mut env = default_test_env();
     env.set_recorder(Some(Box::new(ftnav_sim::record::Recording::new(
         false, true,
     ))));
@@ -359,14 +359,8 @@ pub fn trim_calls(episodes: u32) -> Vec<TrimCall> {
     ];
     let mut calls = Vec::new();
     for (n, name) in TRIM_SCENARIOS.iter().enumerate() {
-        let spec = FaultScenario::parse(name)
-            .expect("built-in scenarios parse")
-            .spec;
         for e in 0..episodes {
-            let opts = ResetOptions {
-                faults: spec.clone(),
-                ..ResetOptions::from_seed(derive_seed(EVAL_SEED, &[n as u64, u64::from(e)]))
-            };
+            let opts = recording_options(name, n, e);
             let mut obs = env
                 .reset_with(&opts)
                 .expect("the test maze has room to start");
