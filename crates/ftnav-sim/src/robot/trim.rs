@@ -38,7 +38,9 @@ pub struct WheelTrimConfig {
     /// (about 25 s of cruising at 20 units per wheel).
     pub window: i64,
     /// Relative gain within `1000 ± dead_band_permille`‰ (below) or its inverse (above)
-    /// is left alone. Default 100.
+    /// is left alone. Default 150: with healthy motors the estimate leaves a 10 % band now
+    /// and then (a move's mean wheel speeds lag unevenly when one wheel reverses); with
+    /// 15 % the simple policy's episodes without faults ran as with the trim off.
     pub dead_band_permille: i64,
     /// Moves whose commands are below this on either wheel (motor units) teach the trim
     /// nothing. Default 5.
@@ -50,7 +52,7 @@ impl Default for WheelTrimConfig {
         WheelTrimConfig {
             enabled: None,
             window: 2000,
-            dead_band_permille: 100,
+            dead_band_permille: 150,
             min_command: 5,
         }
     }
