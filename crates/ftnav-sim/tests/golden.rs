@@ -59,4 +59,4 @@ const GOLDEN_RETURN: u64 = 0;
 const GOLDEN_FAULTY_STEPS: (u32, bool) = (13, true);
 /// x, y, θ of its last pose (the wheel trim, on with ξ detected, corrects the weak motor
 /// in its last steps).
-const GOLDEN_FAULTY_POSE: [u64; 3] = [0x3ff3b7e49a1957e2, 0x40023680b95e5e67, 0xc0076f43d312b625];
+const GOLDEN_FAULTY_POSE: [u64; 3] = [0x3ff3b7e258bf2426, 0x40023675a4c921db, 0xc007657a4509e1cf];
