@@ -73,7 +73,13 @@ pub fn bench_random_batch(
         let mut steps = 0u64;
         while t.elapsed().as_secs_f64() < seconds {
             for _ in 0..8 {
-                for (r, d) in runners.iter_mut().zip(done.iter_mut()) {
+                for i in 0..num_envs {
+                    // As the vector env does: the next environment's state is prefetched
+                    // while this one steps.
+                    if let Some(next) = runners.get(i + 1) {
+                        next.env.prefetch();
+                    }
+                    let (r, d) = (&mut runners[i], &mut done[i]);
                     let a = [uniform(), uniform()];
                     if *d {
                         r.reset(&settings, &faults, [0; 6])?;

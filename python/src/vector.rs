@@ -28,6 +28,13 @@ struct Slot {
     faults: Arc<FaultChoice>,
     policy: Option<Box<dyn Policy>>,
     needs_reset: bool,
+}
+
+/// What one environment's last reset or step gave, kept apart from its [`Slot`] so that
+/// the batch's outputs lie together in memory (packing them reads them all, array after
+/// array).
+#[derive(Default)]
+struct Report {
     out: Out,
     /// Same-step autoreset: the last step of the episode this step ended.
     final_out: Option<Out>,
@@ -35,8 +42,19 @@ struct Slot {
 }
 
 impl Slot {
-    fn record(&mut self, s: &Settings, step: &Step) {
-        let o = &mut self.out;
+    /// Hints the CPU to load this environment's state (see
+    /// [`ftnav_sim::env::Env::prefetch`]): the batch prefetches the next environment while
+    /// it steps the current one.
+    #[inline]
+    fn prefetch(&self) {
+        ftnav_prefetch::prefetch(self);
+        self.runner.env.prefetch_heap();
+        if let Some(p) = &self.policy {
+            ftnav_prefetch::prefetch(&**p);
+        }
+    }
+
+    fn record(&self, s: &Settings, step: &Step, o: &mut Out) {
         self.runner.write_obs(s, &mut o.obs[..s.obs_size()]);
         o.reward = step.reward;
         o.terminated = step.terminated;
@@ -52,7 +70,7 @@ impl Slot {
 
     /// Starts the next episode; `perception`: the first perception moves of a
     /// fault-tolerant step (motor units).
-    fn reset(&mut self, s: &Settings, perception: [i32; 6]) {
+    fn reset(&mut self, s: &Settings, perception: [i32; 6], rep: &mut Report) {
         match self.runner.reset(s, &self.faults, perception) {
             Ok(()) => {
                 self.needs_reset = false;
@@ -60,17 +78,17 @@ impl Slot {
                     p.reset();
                 }
                 let step = *self.runner.last();
-                self.record(s, &step);
+                self.record(s, &step, &mut rep.out);
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => rep.error = Some(e.to_string()),
         }
     }
 
     /// One step; with `same_step` an episode that ends is reset in the same step (its last
     /// step kept in `final_out`, the action's perception values starting a fault-tolerant
     /// step's new episode).
-    fn step(&mut self, s: &Settings, action: &[f64], same_step: bool) {
-        self.final_out = None;
+    fn step(&mut self, s: &Settings, action: &[f64], same_step: bool, rep: &mut Report) {
+        rep.final_out = None;
         if self.needs_reset {
             // At an autoreset of the fault-tolerant step, the action's perception moves
             // (its values 3..8) are the new episode's first ones; its movement is ignored.
@@ -78,7 +96,7 @@ impl Slot {
                 StepMode::FaultTolerant => motor_units(&action[2..8]),
                 StepMode::Wheels => [0; 6],
             };
-            self.reset(s, perception);
+            self.reset(s, perception, rep);
             return;
         }
         let step = match &mut self.policy {
@@ -86,18 +104,18 @@ impl Slot {
             None => *self.runner.step(s, action),
         };
         self.needs_reset = step.done();
-        self.record(s, &step);
+        self.record(s, &step, &mut rep.out);
         if same_step && self.needs_reset {
-            let last = self.out;
+            let last = rep.out;
             let perception = match s.mode {
                 StepMode::FaultTolerant => motor_units(&action[2..8]),
                 StepMode::Wheels => [0; 6],
             };
-            self.reset(s, perception);
-            self.out.reward = last.reward;
-            self.out.terminated = last.terminated;
-            self.out.truncated = last.truncated;
-            self.final_out = Some(last);
+            self.reset(s, perception, rep);
+            rep.out.reward = last.reward;
+            rep.out.terminated = last.terminated;
+            rep.out.truncated = last.truncated;
+            rep.final_out = Some(last);
         }
     }
 }
@@ -106,6 +124,10 @@ impl Slot {
 #[pyclass(module = "ftnav._ftnav")]
 pub struct VecSim {
     slots: Vec<Slot>,
+    /// Each environment's last outputs (in the order of `slots`).
+    reports: Vec<Report>,
+    /// Every environment has been reset at least once.
+    started: bool,
     settings: Settings,
     pool: Option<rayon::ThreadPool>,
     /// The policy stepping the batch (its pickled state), if any.
@@ -209,14 +231,15 @@ impl VecSim {
                 faults,
                 policy: boxed.as_ref().map(|p| p.clone_box()),
                 needs_reset: true,
-                out: Out::default(),
-                final_out: None,
-                error: None,
             });
         }
+        let mut reports = check_size(num_envs)?;
+        reports.resize_with(num_envs, Report::default);
         let pool = thread_pool(num_threads)?;
         Ok(VecSim {
             slots,
+            reports,
+            started: false,
             settings: Settings {
                 kind,
                 mode,
@@ -343,21 +366,13 @@ impl VecSim {
             }
         }
         let settings = &self.settings;
-        let slots = &mut self.slots;
-        let pool = &self.pool;
-        py.detach(|| match pool {
-            None => slots
-                .iter_mut()
-                .zip(&perception)
-                .for_each(|(slot, p)| slot.reset(settings, *p)),
-            Some(pool) => pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(perception.par_iter())
-                    .with_min_len(16)
-                    .for_each(|(slot, p)| slot.reset(settings, *p))
-            }),
+        let (slots, reports, pool) = (&mut self.slots, &mut self.reports, &self.pool);
+        py.detach(|| {
+            in_turn(pool, slots, reports, &perception, 1, |slot, p, rep| {
+                slot.reset(settings, p[0], rep);
+            });
         });
+        self.started = self.slots.iter().all(|s| s.runner.started());
         self.batch(py)
     }
 
@@ -376,7 +391,7 @@ impl VecSim {
         actions: Option<&[u8]>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         self.check_open("step")?;
-        if self.slots.iter().any(|s| !s.runner.started()) {
+        if !self.started {
             return Err(PyRuntimeError::new_err(
                 "step: the environments have not been reset; call reset() before step()",
             ));
@@ -400,23 +415,12 @@ impl VecSim {
             )),
             (Some(bytes), false) => read_actions(bytes, n, a, "actions", &mut self.actions)?,
         }
-        let values = &self.actions;
-        let settings = &self.settings;
-        let same_step = self.same_step;
-        let slots = &mut self.slots;
-        let pool = &self.pool;
+        let (values, settings, same_step) = (&self.actions, &self.settings, self.same_step);
+        let (slots, reports, pool) = (&mut self.slots, &mut self.reports, &self.pool);
         py.detach(|| {
-            let work = |(slot, act): (&mut Slot, &[f64])| slot.step(settings, act, same_step);
-            match pool {
-                None => slots.iter_mut().zip(values.chunks_exact(a)).for_each(work),
-                Some(p) => p.install(|| {
-                    slots
-                        .par_iter_mut()
-                        .zip(values.par_chunks_exact(a))
-                        .with_min_len(16)
-                        .for_each(work)
-                }),
-            }
+            in_turn(pool, slots, reports, values, a, |slot, act, rep| {
+                slot.step(settings, act, same_step, rep);
+            });
         });
         self.batch(py)
     }
@@ -479,7 +483,7 @@ impl VecSim {
         )?;
         v.closed = st.closed;
         let settings = v.settings.clone();
-        for (slot, s) in v.slots.iter_mut().zip(st.envs) {
+        for ((slot, rep), s) in v.slots.iter_mut().zip(&mut v.reports).zip(st.envs) {
             slot.faults = Arc::new(FaultChoice::from_args(&s.faults.0, s.faults.1)?);
             slot.needs_reset = s.needs_reset;
             let mut last = None;
@@ -493,10 +497,59 @@ impl VecSim {
                 )
                 .map_err(|e| arg_error("state", e))?;
             if let Some(step) = last {
-                slot.record(&settings, &step);
+                slot.record(&settings, &step, &mut rep.out);
             }
         }
+        v.started = v.slots.iter().all(|s| s.runner.started());
         Ok(v)
+    }
+}
+
+/// Environments a worker steps in turn between two points where the threads share out the
+/// rest (with two threads and 1,024 environments, 16 blocks each).
+const BLOCK: usize = 32;
+
+/// The smallest batch whose environments are prefetched. The state of 64 environments
+/// (about 6 KB each) fits in a core's L2 cache, where the hints only cost time (measured
+/// about 5 % slower at N = 64, up to 30 % faster at N = 1024).
+const PREFETCH_FROM: usize = 128;
+
+/// Runs `work(slot, its values, its report)` for every environment, in order on the
+/// calling thread (`pool` None) or in blocks of [`BLOCK`] on the pool's threads; `values`
+/// holds `per_env` values per environment. Within a run of environments of a batch of at
+/// least [`PREFETCH_FROM`], the next one's state is prefetched while the current one works:
+/// a large batch's state does not fit in cache, and each environment would otherwise start
+/// with a few dozen misses.
+fn in_turn<V: Sync>(
+    pool: &Option<rayon::ThreadPool>,
+    slots: &mut [Slot],
+    reports: &mut [Report],
+    values: &[V],
+    per_env: usize,
+    work: impl Fn(&mut Slot, &[V], &mut Report) + Sync,
+) {
+    let prefetch = slots.len() >= PREFETCH_FROM;
+    let run = |slots: &mut [Slot], reports: &mut [Report], values: &[V]| {
+        for i in 0..slots.len() {
+            if let Some(next) = slots.get(i + 1).filter(|_| prefetch) {
+                next.prefetch();
+            }
+            work(
+                &mut slots[i],
+                &values[i * per_env..(i + 1) * per_env],
+                &mut reports[i],
+            );
+        }
+    };
+    match pool {
+        None => run(slots, reports, values),
+        Some(p) => p.install(|| {
+            slots
+                .par_chunks_mut(BLOCK)
+                .zip(reports.par_chunks_mut(BLOCK))
+                .zip(values.par_chunks(BLOCK * per_env))
+                .for_each(|((s, r), v)| run(s, r, v));
+        }),
     }
 }
 
@@ -547,7 +600,7 @@ impl VecSim {
     /// The outputs of the last reset or step (see [`VecSim::step`]).
     fn batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         if let Some((i, e)) = self
-            .slots
+            .reports
             .iter_mut()
             .enumerate()
             .find_map(|(i, s)| s.error.take().map(|e| (i, e)))
@@ -558,19 +611,21 @@ impl VecSim {
         }
         let dim = self.settings.obs_size();
         let n = self.slots.len();
-        let slots = &self.slots;
+        let reports = &self.reports;
         let arrays = PyByteArray::new_with(py, n * packed_env_bytes(dim), |buf| {
-            pack(buf, slots.iter().map(|s| &s.out), dim);
+            pack(buf, reports.iter().map(|r| &r.out), dim);
             Ok(())
         })?;
         let finals = if self.same_step {
             let none = Out::default();
             let size = n * packed_env_bytes(dim);
             let f = PyByteArray::new_with(py, size + n, |buf| {
-                let outs = slots.iter().map(|s| s.final_out.as_ref().unwrap_or(&none));
+                let outs = reports
+                    .iter()
+                    .map(|r| r.final_out.as_ref().unwrap_or(&none));
                 pack(&mut buf[..size], outs, dim);
-                for (b, s) in buf[size..].iter_mut().zip(slots) {
-                    *b = u8::from(s.final_out.is_some());
+                for (b, r) in buf[size..].iter_mut().zip(reports) {
+                    *b = u8::from(r.final_out.is_some());
                 }
                 Ok(())
             })?;

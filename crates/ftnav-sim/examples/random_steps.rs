@@ -3,7 +3,7 @@
 //! and prints the steps per second and a checksum of everything the steps returned: the
 //! checksum must not change when the simulator is made faster.
 //!
-//! `cargo run --release --example random_steps -p ftnav-sim -- [ENVS] [STEPS]`
+//! `cargo run --release --example random_steps -p ftnav-sim -- [ENVS] [STEPS] [plain]`
 
 use ftnav_sim::env::{Env, ResetOptions, SimConfig};
 use ftnav_sim::robot::WheelCommand;
@@ -13,6 +13,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let envs: usize = args.next().map_or(Ok(256), |a| a.parse())?;
     let steps: u64 = args.next().map_or(Ok(200_000), |a| a.parse())?;
+    // `plain` steps without prefetching the next environment (to measure what it saves).
+    let prefetch = args.next().as_deref() != Some("plain");
     let proto = Env::new(SimConfig::default())?;
     let mut batch: Vec<Env> = (0..envs).map(|_| proto.clone()).collect();
     let mut episode = 0u64;
@@ -33,7 +35,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let mut done_steps = 0u64;
     'outer: loop {
-        for env in &mut batch {
+        for i in 0..batch.len() {
+            // The next environment's state, loaded while this one steps.
+            if prefetch {
+                batch[(i + 1) % batch.len()].prefetch();
+            }
+            let env = &mut batch[i];
             let s = env.step(WheelCommand::new(command() as i32, command() as i32));
             for r in s.observation.ranges {
                 mix(r.to_bits());

@@ -97,6 +97,12 @@ impl NearWalls {
             .sqrt()
     }
 
+    /// Hints the CPU to load the gathered wall indices into cache. Changes nothing.
+    #[inline]
+    pub fn prefetch(&self) {
+        ftnav_prefetch::prefetch_slice(&self.items);
+    }
+
     /// Forgets the gathered walls (their world changes).
     pub fn clear(&mut self) {
         self.cells = None;

@@ -25,6 +25,20 @@ pub struct CoverageGrid {
 }
 
 impl CoverageGrid {
+    /// Hints the CPU to load the visit counts around the robot's current cell into cache
+    /// (the cells a move marks first). Changes nothing.
+    #[inline]
+    pub fn prefetch_current(&self) {
+        let Some(c) = self.current else { return };
+        // The cell and its neighbours in the rows below, at and above it.
+        for centre in [c.checked_sub(self.cols), Some(c), Some(c + self.cols)] {
+            let Some(centre) = centre else { continue };
+            let from = centre.saturating_sub(1).min(self.visits.len());
+            let to = (centre + 2).min(self.visits.len());
+            ftnav_prefetch::prefetch_slice(&self.visits[from..to]);
+        }
+    }
+
     /// A grid of `cols × rows` cells over `area`.
     pub fn new(area: Aabb, cols: usize, rows: usize) -> Self {
         let cell = Vec2::new(area.width() / cols as f64, area.height() / rows as f64);

@@ -46,6 +46,43 @@ fn same_seed_gives_a_bit_identical_episode() {
     assert_ne!(ra, rc, "another seed gives another episode");
 }
 
+#[test]
+fn a_batch_stepped_with_prefetching_gives_the_same_steps() {
+    // Four environments stepped in turn, as a vector env steps them, once with the next
+    // one prefetched before each step and once without: every step must be the same.
+    let proto = Env::new(SimConfig::default()).unwrap();
+    let run = |prefetch: bool| -> Vec<Step> {
+        let mut batch: Vec<Env> = (0..4).map(|_| proto.clone()).collect();
+        for (i, env) in batch.iter_mut().enumerate() {
+            env.reset_with(&ResetOptions::from_seed(i as u64)).unwrap();
+        }
+        let mut steps = Vec::new();
+        for k in 0..200 {
+            for i in 0..batch.len() {
+                if prefetch {
+                    batch[(i + 1) % 4].prefetch();
+                }
+                let env = &mut batch[i];
+                let cmd =
+                    WheelCommand::new((k * 7 + i as i32 * 13) % 101 - 50, (k * 11) % 101 - 50);
+                let s = env.step(cmd);
+                if s.done() {
+                    env.reset_with(&ResetOptions::from_seed(1000 + k as u64 * 4 + i as u64))
+                        .unwrap();
+                }
+                steps.push(s);
+            }
+        }
+        steps
+    };
+    let (with, without) = (run(true), run(false));
+    assert!(
+        with.iter().filter(|s| s.done()).count() > 4,
+        "the batch ends episodes"
+    );
+    assert_eq!(with, without);
+}
+
 /// A 4 m × 4 m box with the robot in the middle: nothing to hit for a while.
 fn open_box() -> Arc<World> {
     let p = [

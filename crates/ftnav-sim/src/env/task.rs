@@ -285,6 +285,26 @@ impl Env {
         self.ep.step
     }
 
+    /// Hints the CPU to load what this environment's next step reads into cache: its own
+    /// state, its world's walls and grid, the walls near the robot and the coverage cells
+    /// around it. A batch that steps many environments in turn calls it on the next one
+    /// before stepping the current one (docs/DECISIONS.md, "Prefetching the next
+    /// environment"). Changes no result.
+    #[inline]
+    pub fn prefetch(&self) {
+        ftnav_prefetch::prefetch(self);
+        self.prefetch_heap();
+    }
+
+    /// The part of [`Env::prefetch`] beyond the environment's own struct (for a caller that
+    /// prefetches a struct holding the environment).
+    #[inline]
+    pub fn prefetch_heap(&self) {
+        self.world.prefetch();
+        self.near.prefetch();
+        self.coverage.prefetch_current();
+    }
+
     /// The most recent step (or the reset's observation as a step with reward 0).
     pub fn last_step(&self) -> &Step {
         &self.last

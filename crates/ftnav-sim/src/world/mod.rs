@@ -297,6 +297,15 @@ impl World {
         &self.segments
     }
 
+    /// Hints the CPU to load the walls and the broadphase grid into cache (a batch's next
+    /// environment; see [`ftnav_prefetch`]). Changes nothing.
+    #[inline]
+    pub fn prefetch(&self) {
+        ftnav_prefetch::prefetch_slice(&self.segments);
+        ftnav_prefetch::prefetch_slice(&self.grid.starts);
+        ftnav_prefetch::prefetch_slice(&self.grid.items);
+    }
+
     /// Bounding box of all walls.
     #[inline]
     pub fn bounds(&self) -> Aabb {
