@@ -42,7 +42,11 @@ fn a_quick_reproduce_writes_a_report_that_matches_its_results() {
     );
     // Each policy in its preset's ξ mode; the ftnav fault-tolerant policy once more told;
     // the realistic battery for every policy, with its detection measured.
-    for e in v["results"].as_array().unwrap() {
+    let entries = ["results", "held_out_results", "transfer"]
+        .iter()
+        .flat_map(|k| v[*k].as_array().unwrap());
+    assert!(v["transfer"].as_array().unwrap().len() >= 2);
+    for e in entries {
         let want = if e["policy"].as_str().unwrap().starts_with("paper-") {
             "oracle"
         } else {

@@ -191,7 +191,8 @@ fn transfer<H: Host>(
             0,
             0,
         );
-        let (r, _) = host.evaluate(&policies, &build(&spec, name)?)?;
+        // Each policy with its own preset's ξ (the paper's told, ftnav's detected).
+        let (r, _) = evaluate_in_modes(host, &keys, &policies, &spec, name)?;
         let measured = Measurements::new(&keys, 1, r);
         runs.extend(
             measured
