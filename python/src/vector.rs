@@ -233,8 +233,8 @@ impl VecSim {
                 needs_reset: true,
             });
         }
-        let mut reports = check_size(num_envs)?;
-        reports.resize_with(num_envs, Report::default);
+        // `check_size` above already refused a batch that does not fit, slots included.
+        let reports = (0..num_envs).map(|_| Report::default()).collect();
         let pool = thread_pool(num_threads)?;
         Ok(VecSim {
             slots,

@@ -31,10 +31,9 @@ impl CoverageGrid {
     pub fn prefetch_current(&self) {
         let Some(c) = self.current else { return };
         // The cell and its neighbours in the rows below, at and above it.
-        for centre in [c.checked_sub(self.cols), Some(c), Some(c + self.cols)] {
-            let Some(centre) = centre else { continue };
-            let from = centre.saturating_sub(1).min(self.visits.len());
+        for centre in [c.saturating_sub(self.cols), c, c + self.cols] {
             let to = (centre + 2).min(self.visits.len());
+            let from = centre.saturating_sub(1).min(to);
             ftnav_prefetch::prefetch_slice(&self.visits[from..to]);
         }
     }
